@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fsikit.linalg import blas_threads
 from fsikit.oma import polymax, spectra
 from fsikit.oma.identify import Options, identify
 from fsikit.qtf.case import load_qtf_case
@@ -188,7 +189,8 @@ def main() -> None:
         _run_peer(a.peer, a.data)
         return
     if a.frames:
-        frames_bench(a)
+        with blas_threads(1):          # as the command line runs (fsikit.linalg)
+            frames_bench(a)
         return
     case = load_qtf_case(CASE)
     if a.seeds_only:

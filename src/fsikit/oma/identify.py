@@ -256,7 +256,12 @@ def _detect(y, fs, opts: Options, band, lags, window, nmax_opt, f_min, refs):
         R = spectra.correlations(y, 2 * rows, refs, unbiased=opts.unbiased, check=False, workers=opts.workers)
         if nmax_opt == "auto":
             cap = min(cap, (min(y.shape[0], len(refs)) * rows - 2) // 2)
-            n, stab, sel = _auto_orders(lambda k: _ssi_select(R, fs, band, rows, opts, k), opts, cap)
+            stab_all = polymax.stabilisation(ssi.ssi_poles(R, fs, _orders(opts, cap), rows, band), band, opts.criteria)
+
+            def run(k):     # one SVD for every maximum order: stabilisation runs order by order
+                stab_k = ssi.up_to(stab_all, k)
+                return stab_k, polymax.select_physical(stab_k, statuses=opts.statuses)
+            n, stab, sel = _auto_orders(run, opts, cap)
         else:
             n = nmax_opt
             stab, sel = _ssi_select(R, fs, band, rows, opts, n)

@@ -23,9 +23,9 @@ from __future__ import annotations
 import numpy as np
 
 from fsikit.errors import InputError
-from fsikit.oma.polymax import Pole, pole_to_modal
+from fsikit.oma.polymax import Pole, Stabilisation, pole_to_modal
 
-__all__ = ["block_toeplitz", "ssi_poles", "min_samples"]
+__all__ = ["block_toeplitz", "ssi_poles", "min_samples", "up_to"]
 
 
 def min_samples(rows: int) -> int:
@@ -94,3 +94,13 @@ def ssi_poles(R: np.ndarray, fs: float, orders, rows: int, band: tuple[float, fl
         poles.sort(key=lambda p: p.f_hz)
         out[n] = poles
     return out
+
+
+def up_to(stab: Stabilisation, nmax: int) -> Stabilisation:
+    """The stabilisation diagram restricted to orders ``<= nmax``.
+
+    Each order is labelled against the previous one only, and the order-``n`` SSI poles do not depend on the
+    largest order computed (leading singular vectors, leading QR columns), so this is the diagram an SSI run
+    with maximum order ``nmax`` gives: the automatic order search needs one SVD.
+    """
+    return Stabilisation({n: p for n, p in stab.poles.items() if n <= nmax}, stab.band, stab.criteria)
