@@ -84,3 +84,19 @@ def test_identify_polymax_reports_block_uncertainty(tmp_path, capsys):
         assert m["damping_std"] == m["damping_std_blocks"]
     rows = np.genfromtxt(tmp_path / "o" / "modes.csv", delimiter=",", names=True)
     assert np.all(np.isfinite(rows["damping_std"]))
+
+
+@pytest.mark.parametrize("rows", ["200", None])
+def test_ssi_more_block_rows_than_the_record_allows(tmp_path, capsys, rows):
+    """Issue 13: `--estimator ssi` with more block rows than the record allows (given, or chosen from the
+    lowest frequency): one line naming --block-rows and the samples needed, exit 2, nothing on stdout."""
+    y, fs = _record(fs=8192.0, T=0.2)                      # 1638 samples: 200 rows need 3200
+    p = tmp_path / "rec.npz"
+    np.savez(p, y=y, fs=fs)
+    args = ["oma", "identify", str(p), "--estimator", "ssi", "--band", "20", "2100", "--lags", "256",
+            "--window", "exp:0.01", "--max-order", "8", "--json"] + (["--block-rows", rows] if rows else [])
+    code = main(args)
+    cap = capsys.readouterr()
+    assert code == 2 and cap.out == ""
+    err = cap.err.strip().splitlines()
+    assert len(err) == 1 and "--block-rows" in err[0] and "samples" in err[0], err

@@ -240,8 +240,11 @@ def _auto_orders(run, opts: Options, cap: int):
 def _ssi_rows(y, fs, opts, band, nmax, f_min) -> int:
     rows = opts.block_rows or auto.rows_for(nmax, len(opts.refs), fs, f_min)
     if y.shape[1] < ssi.min_samples(rows):
-        raise InputError(f"{rows} block rows need a record of at least {ssi.min_samples(rows)} samples "
-                         f"(8 x the 2 x rows lags), it has {y.shape[1]}", field="block_rows")
+        how = "" if opts.block_rows else (f" (automatic: orders up to {nmax} with {len(opts.refs)} reference(s), "
+                                          f"two periods of {f_min:.4g} Hz)")
+        raise InputError(f"{rows} block rows{how} need a record of at least {ssi.min_samples(rows)} samples "
+                         f"(8 x the 2 x rows lags), it has {y.shape[1]}: give at most "
+                         f"{y.shape[1] // ssi.min_samples(1)}", field="block_rows")
     return rows
 
 
