@@ -53,3 +53,26 @@ def test_damping_std_calibrated(estimator):
                 ratios.append((m.damping - z[k]) / m.damping_std)
     assert len(ratios) >= 80
     assert 0.7 <= np.sqrt(np.mean(np.square(ratios))) <= 1.4
+
+
+SHEAR_ZETA = np.array([0.006, 0.015, 0.025, 0.035, 0.045])
+
+
+def _shear_frame(seed, f_top=12.0, fs=50.0):
+    """The issue's 5-storey shear frame: damping 0.6-4.5 %, 60 % output noise, acceleration, 1200 s."""
+    fn, Phi = shear_frame(5, 1.0)
+    fn = fn * f_top / fn[-1]
+    return fn, modal_record(fn, SHEAR_ZETA, Phi, fs, 1200.0, 0.6, "acceleration", seed)
+
+
+def test_ssi_shear_frame_all_references():
+    """SSI with every channel as reference (modes up to 12 Hz, fs 50 Hz), seeds 1-5: all 5 modes, nothing spurious,
+    |f error| < 0.4 % (measured <= 0.36 %: the 4.5 % mode's scatter), damping within 30 % (limit 1/sqrt(sigma T)
+    of the 0.6 % mode: 11 %)."""
+    for seed in range(1, 6):
+        fn, y = _shear_frame(seed)
+        r = identify(y, 50.0, _auto(estimator="ssi", refs=(0, 1, 2, 3, 4), blocks=0))
+        f = np.array([m.f_hz for m in r.modes])
+        assert f.size == 5, (seed, f)
+        assert np.all(np.abs(f / fn - 1) < 4e-3), (seed, f / fn - 1)
+        assert np.all(np.abs(np.array([m.damping for m in r.modes]) / SHEAR_ZETA - 1) < 0.3)

@@ -7,7 +7,7 @@ import pytest
 
 from fsikit.cli import main
 from fsikit.errors import InputError
-from fsikit.oma import ssi
+from fsikit.oma import spectra, ssi
 from fsikit.oma.identify import Options, check_options, identify
 from fsikit.oma.simulate import modal_record, shear_frame, true_poles
 
@@ -22,6 +22,25 @@ def test_ssi_exact_correlations_give_the_poles():
     P = ssi.ssi_poles(R, fs, [2], rows=20, band=(0, 50))
     got = np.sort_complex(np.array([p.lam for p in P[2]]))
     assert np.allclose(got, np.sort_complex(lam), rtol=1e-8)
+
+
+def test_ssi_reference_order_does_not_matter():
+    """Permuting the references permutes the columns of the block Toeplitz matrix: same poles at every order."""
+    fn, Phi = shear_frame(3, 3.0)
+    y = modal_record(fn, [0.02, 0.03, 0.04], Phi, 50.0, 120.0, 0.3, "acceleration", 2)
+    R = spectra.correlations(y, 60, [0, 2], unbiased=True)
+    a = ssi.ssi_poles(R, 50.0, range(1, 13), 30, (0, 25))
+    b = ssi.ssi_poles(R[:, :, ::-1], 50.0, range(1, 13), 30, (0, 25))
+    for n in a:
+        assert np.allclose([p.lam for p in a[n]], [p.lam for p in b[n]], rtol=1e-8)
+
+
+def test_mpc_of_real_circular_and_45_degree_shapes():
+    """Modal phase collinearity (Pappa et al. 1993): 1 for a real shape at any complex scaling, 0 for [1, i],
+    1/2 for [1, exp(i pi/4)] (sxx = 3/2, syy = sxy = 1/2)."""
+    real = np.array([1.0, -0.5, 0.3]) * np.exp(0.7j)
+    got = ssi.mpc(np.column_stack([real, [1, 1j, 0], [1, np.exp(1j * np.pi / 4), 0]]))
+    assert np.allclose(got, [1.0, 0.0, 0.5], atol=1e-12)
 
 
 def test_ssi_block_rows_beyond_the_record():

@@ -136,10 +136,7 @@ ESTIMATORS = ("whittle", "halfspectrum", "polymax", "ssi")
 
 def _mpc(v: np.ndarray) -> float:
     """Modal phase collinearity (Pappa et al.): 1 for a real (normal) mode."""
-    v = np.asarray(v, dtype=complex)
-    sxx, syy, sxy = np.sum(v.real ** 2), np.sum(v.imag ** 2), np.sum(v.real * v.imag)
-    tot = sxx + syy
-    return float(((sxx - syy) ** 2 + 4 * sxy ** 2) / tot ** 2) if tot > 0 else 0.0
+    return float(ssi.mpc(np.ravel(v))[0])
 
 
 def match_poles(lam: np.ndarray, targets: np.ndarray, df: float) -> np.ndarray:

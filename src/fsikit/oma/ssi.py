@@ -16,6 +16,12 @@ All orders come from one SVD and one QR: with ``O_up = Q R`` (all ``n_max`` colu
 order-``n`` solution is ``A_n = R[:n, :n]^-1 (Q^T O_down)[:n, :n]`` because the leading
 columns of a QR factorisation are the QR factorisation of the leading columns. The result
 does not depend on the order of the references (a column permutation of ``T``).
+
+Hard criterion: a pole whose shape has a modal phase collinearity (Pappa, Elliott & Schenk, J. Guid. Control
+Dyn. 16 (1993) 841) below :data:`MIN_MPC` is dropped before the stabilisation. A normal (proportionally
+damped) mode has MPC = 1; the noise poles of a high-order model fit the random error of the correlations with
+shapes of scattered phase (on the 60 %-noise shear frame of docs/oma.md their cluster medians are 0.07-0.94,
+the physical modes' 0.90-1.00), and where they line up over orders they become spurious "stable" clusters.
 """
 
 from __future__ import annotations
@@ -25,12 +31,23 @@ import numpy as np
 from fsikit.errors import InputError
 from fsikit.oma.polymax import Pole, Stabilisation, pole_to_modal
 
-__all__ = ["block_toeplitz", "ssi_poles", "min_samples", "up_to"]
+__all__ = ["MIN_MPC", "block_toeplitz", "ssi_poles", "min_samples", "up_to", "mpc"]
+
+MIN_MPC = 0.7
 
 
 def min_samples(rows: int) -> int:
     """Samples a record (or block) needs for ``rows`` block rows: 8 times the ``2 rows`` lags of ``T``."""
     return 16 * int(rows)
+
+
+def mpc(phi: np.ndarray) -> np.ndarray:
+    """Modal phase collinearity of the shapes in the columns of ``phi`` (1 = real mode, 0 = circular phase)."""
+    phi = np.asarray(phi, dtype=complex).reshape(np.shape(phi)[0], -1)
+    sxx, syy = np.sum(phi.real ** 2, axis=0), np.sum(phi.imag ** 2, axis=0)
+    sxy, tot = np.sum(phi.real * phi.imag, axis=0), sxx + syy
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(tot > 0, ((sxx - syy) ** 2 + 4 * sxy ** 2) / np.where(tot > 0, tot, 1.0) ** 2, 0.0)
 
 
 def block_toeplitz(R: np.ndarray, rows: int) -> np.ndarray:
@@ -56,13 +73,14 @@ def _factor(T: np.ndarray, nmax: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def ssi_poles(R: np.ndarray, fs: float, orders, rows: int, band: tuple[float, float],
-              progress=lambda x: x) -> dict[int, list[Pole]]:
+              progress=lambda x: x, min_mpc: float = MIN_MPC) -> dict[int, list[Pole]]:
     """SSI-cov poles at each order.
 
     ``R (lags, l, m)`` correlations (outputs x references, lag 0 first), ``fs`` [Hz], ``orders``
     the numbers of conjugate pole pairs (state dimension ``2 n``), ``rows`` block rows, ``band``
-    [Hz]. Returns ``{order: [Pole]}`` with the stable poles inside the band (``Pole.lam`` =
-    ``lam_c``: no lag window is involved; ``participation`` = the mode shape, unit norm).
+    [Hz]. Returns ``{order: [Pole]}`` with the stable poles inside the band whose shape has an MPC of at least
+    ``min_mpc`` (``Pole.lam`` = ``lam_c``: no lag window is involved; ``participation`` = the mode shape, unit
+    norm).
     """
     orders = sorted({int(n) for n in orders if int(n) >= 1})
     l, m = R.shape[1], R.shape[2]
@@ -86,13 +104,11 @@ def ssi_poles(R: np.ndarray, fs: float, orders, rows: int, band: tuple[float, fl
             lam = np.log(mu) * fs
         ok = (np.abs(mu) < 1) & (lam.imag > 0) & (lam.imag / (2 * np.pi) > lo) & (lam.imag / (2 * np.pi) < hi)
         phi = O[:l, :k] @ Psi[:, ok]
-        phi = phi / np.linalg.norm(phi, axis=0)
-        poles = []
-        for j, lm in enumerate(lam[ok]):
-            fz, zz = pole_to_modal(lm)
-            poles.append(Pole(n, complex(lm), complex(lm), float(fz), float(zz), phi[:, j]))
-        poles.sort(key=lambda p: p.f_hz)
-        out[n] = poles
+        keep = mpc(phi) >= min_mpc
+        phi, lk = phi[:, keep] / np.linalg.norm(phi[:, keep], axis=0), lam[ok][keep]
+        fz, zz = pole_to_modal(lk)
+        out[n] = sorted((Pole(n, complex(lm), complex(lm), float(f), float(z), phi[:, j])
+                         for j, (lm, f, z) in enumerate(zip(lk, fz, zz))), key=lambda p: p.f_hz)
     return out
 
 
