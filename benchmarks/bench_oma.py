@@ -2,8 +2,10 @@
 
 Run from the project root:  python benchmarks/bench_oma.py [--duration 60] [--seeds N] [--no-peers] [--frames]
 
-``--frames`` (issue 13): a 5 channel x 240 s x 256 Hz frame record with 25,600 lags through every
-fsikit estimator, beside KOMA and pyOMA-2 SSI-cov on the same record (errors and times).
+``--frames`` (issue 13): the 5 channel x 240 s x 256 Hz speed record (25,600 lags and automatic settings) and
+the 5-storey shear frame (0.6-4.5 %, 60 % noise, 1200 s; sampled at 12 Hz, and with modes up to 12 Hz) through
+every fsikit estimator, beside KOMA and pyOMA-2 SSI-cov on the same records (modes found, spurious ones, f and
+damping errors, times; one BLAS thread, as the command line).
 
 Prints, in one process:
 - simulate time (7 points x 60 s at 51.2 kHz), baseline: 20 s (issue 4);
@@ -143,34 +145,71 @@ def peer_koma(y, fs, rows=60, nmax=60):
     return secs, [(float(np.median(w)) / (2 * np.pi), float(np.median(x))) for w, x in zip(wn, xi)]
 
 
-def frames_bench(a) -> None:
-    """Issue 13: 5 channels x 240 s x 256 Hz (5-storey shear frame, 2 % damping, 20 % output noise,
-    acceleration), 25,600 lags: every fsikit estimator (blocks and per-point table included) beside
-    KOMA and pyOMA-2 SSI-cov on the same record."""
+SHEAR_ZETA = (0.006, 0.015, 0.025, 0.035, 0.045)
+
+
+def _frame_records():
+    """The issue-13 records: ``(title, y, fs, f_true, zeta_true, fixed settings or None, refs)``."""
     from fsikit.oma.simulate import modal_record, shear_frame
 
     fn, Phi = shear_frame(5, 2.0)
     z = np.full(5, 0.02)
-    y = modal_record(fn, z, Phi, 256.0, 240.0, 0.2, "acceleration", 7)
-    truth = [{"f_hz": float(f), "damping": float(d)} for f, d in zip(fn, z)]
-    print(f"record 5 x 240 s @ 256 Hz, modes {np.round(fn, 2).tolist()} Hz at 2 %, 25600 lags")
     fixed = {"band": (1.0, 20.0), "lags": 25600, "window": spectra.parse_window("exp:0.01"), "max_order": 32}
+    out = [("speed record: 5 ch x 240 s @ 256 Hz, 2 %, acceleration + 20 % noise", modal_record(
+        fn, z, Phi, 256.0, 240.0, 0.2, "acceleration", 7), 256.0, fn, z, fixed, (0, 4))]
+    zs = np.array(SHEAR_ZETA)
+    for title, f_top, fs in (("shear frame sampled at 12 Hz (modes 0.75-5.06 Hz)", 5.0565, 12.0),
+                             ("shear frame, modes up to 12 Hz, sampled at 50 Hz", 12.0, 50.0)):
+        f1, Phi1 = shear_frame(5, 1.0)
+        f1 = f1 * f_top / f1[-1]
+        out.append((f"{title}: 0.6-4.5 %, acceleration + 60 % noise, 1200 s", modal_record(
+            f1, zs, Phi1, fs, 1200.0, 0.6, "acceleration", 1), fs, f1, zs, None, (0,)))
+    return out
+
+
+def _frame_line(name, secs, found, fn, z):
+    """One table row: modes found (within 1 % of a true one), spurious, max |f error|, damping errors."""
+    f = np.array([p[0] for p in found], dtype=float)
+    zf = np.array([p[1] for p in found], dtype=float)
+    errs, df = [], []
+    for f0, z0 in zip(fn, z):
+        k = int(np.argmin(np.abs(f / f0 - 1))) if f.size else -1
+        if k >= 0 and abs(f[k] / f0 - 1) < 0.01:
+            df.append(abs(f[k] / f0 - 1))
+            errs.append(f"{100 * (zf[k] / z0 - 1):+5.0f}")
+        else:
+            errs.append("    -")
+    spur = int(sum(np.min(np.abs(x / fn - 1)) >= 0.01 for x in f)) if f.size else 0
+    mx = f"{100 * max(df):.2f}" if df else "  - "
+    print(f"  {name:<36s} {secs:6.2f} s  {len(df)}/{len(fn)} found, {spur:2d} spurious, max|df/f| {mx} %, "
+          f"dzeta/zeta [%] {' '.join(errs)}")
+
+
+def frames_bench(a) -> None:
+    """Issue 13: every fsikit estimator (blocks and per-point table included; given and automatic settings) beside
+    KOMA and pyOMA-2 SSI-cov on the same records: the speed record (5 channels x 240 s x 256 Hz, 25,600 lags)
+    and the 5-storey shear frame (damping 0.6-4.5 %, 60 % noise, 1200 s) at fs = 12 Hz and with modes to 12 Hz."""
     automatic = {"band": None, "lags": "auto", "window": "auto", "max_order": "auto"}
-    for est in ("whittle", "halfspectrum", "polymax", "ssi"):
-        for label, kw in (("25600 lags", fixed), ("auto", automatic)):
+    for title, y, fs, fn, z, fixed, refs in _frame_records():
+        print(f"{title}; modes {np.round(fn, 3).tolist()} Hz")
+        runs = [(est, label, kw, refs) for est in ("whittle", "halfspectrum", "polymax", "ssi")
+                for label, kw in ((("25600 lags", fixed),) if fixed else ()) + (("auto", automatic),)]
+        runs.append(("ssi", "auto", automatic, tuple(range(y.shape[0]))))
+        for est, label, kw, rf in runs:
             t0 = time.perf_counter()
-            res = identify(y, 256.0, Options(estimator=est, refs=(0, 4), **kw))
-            _line(f"fsikit {est} {label}", time.perf_counter() - t0,
-                  _errors([(m.f_hz, m.damping) for m in res.modes], truth), f"({len(res.modes)} modes)")
-    if a.no_peers:
-        return
-    for name, fn_ in (("KOMA covssi + clustering", lambda: peer_koma(y, 256.0)),
-                      ("pyOMA-2 SSIcov (br 30)", lambda: peer_pyoma2(y, 256.0, truth, "ssi"))):
-        try:
-            secs, found = fn_()
-            _line(name, secs, _errors(found, truth), f"({len(found)} poles)")
-        except Exception as exc:  # noqa: BLE001 - a peer that fails is reported, not fatal
-            print(f"{name:<28s} failed: {type(exc).__name__}: {str(exc)[:80]}")
+            res = identify(y, fs, Options(estimator=est, refs=rf, **kw))
+            name = f"fsikit {est} {label} refs {','.join(str(r + 1) for r in rf)}"
+            _frame_line(name, time.perf_counter() - t0, [(m.f_hz, m.damping) for m in res.modes], fn, z)
+        if a.no_peers:
+            continue
+        truth = [{"f_hz": float(f), "damping": float(d)} for f, d in zip(fn, z)]
+        for name, run, args in (("KOMA covssi + HDBSCAN (all refs)", peer_koma, (y, fs)),
+                                ("pyOMA-2 SSIcov br 30 (picked at f)", peer_pyoma2, (y, fs, truth, "ssi"))):
+            try:
+                secs, found = run(*args)
+                _frame_line(name, secs, found, fn, z)
+            except Exception as exc:  # noqa: BLE001 - a peer that fails is reported, not fatal
+                print(f"  {name:<36s} failed: {type(exc).__name__}: {str(exc)[:80]}")
 
 
 def main() -> None:
