@@ -217,8 +217,7 @@ def _polymax_select(f, H, band, beta, opts: Options, nmax: int):
 
 
 def _ssi_select(R, fs, band, rows, opts: Options, nmax: int):
-    P = ssi.ssi_poles(R, fs, _orders(opts, nmax), rows, band)
-    stab = polymax.stabilisation(P, band, opts.criteria)
+    stab = ssi.ssi_stabilisation(R, fs, _orders(opts, nmax), rows, band, opts.criteria)
     return stab, polymax.select_physical(stab, statuses=opts.statuses)
 
 
@@ -256,7 +255,7 @@ def _detect(y, fs, opts: Options, band, lags, window, nmax_opt, f_min, refs):
         R = spectra.correlations(y, 2 * rows, refs, unbiased=opts.unbiased, check=False, workers=opts.workers)
         if nmax_opt == "auto":
             cap = min(cap, (min(y.shape[0], len(refs)) * rows - 2) // 2)
-            stab_all = polymax.stabilisation(ssi.ssi_poles(R, fs, _orders(opts, cap), rows, band), band, opts.criteria)
+            stab_all = ssi.ssi_stabilisation(R, fs, _orders(opts, cap), rows, band, opts.criteria)
 
             def run(k):     # one SVD for every maximum order: stabilisation runs order by order
                 stab_k = ssi.up_to(stab_all, k)
@@ -464,9 +463,8 @@ def _point_poles_detector(w: _Work):
         Ra = spectra.correlations(w.y, 2 * rows, [0], unbiased=w.opts.unbiased, auto=True, check=False)[1]
         out = []
         for ch in range(w.y.shape[0]):
-            P = ssi.ssi_poles(Ra[:, ch:ch + 1, :], w.fs, orders, rows, w.st.band)
-            out.append(polymax.select_physical(polymax.stabilisation(P, w.st.band, w.opts.criteria),
-                                                      statuses=w.opts.statuses))
+            stab = ssi.ssi_stabilisation(Ra[:, ch:ch + 1, :], w.fs, orders, rows, w.st.band, w.opts.criteria)
+            out.append(polymax.select_physical(stab, statuses=w.opts.statuses))
         return out
     P_pts = polymax.lscf_poles_auto(w.sp.f, w.sp.auto[:, :, 0], orders, band=w.st.band, beta=w.sp.beta)
     return [polymax.select_physical(polymax.stabilisation(P, w.st.band, w.opts.criteria), statuses=w.opts.statuses)

@@ -31,15 +31,19 @@ physical modes 1.5e-2-0.6.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from fsikit.errors import InputError
-from fsikit.oma.polymax import Pole, Stabilisation, pole_to_modal
+from fsikit.oma.polymax import Pole, StabCriteria, Stabilisation, pole_to_modal, stabilisation
 
-__all__ = ["MIN_MPC", "MIN_CONTRIBUTION", "block_toeplitz", "ssi_poles", "min_samples", "up_to", "mpc"]
+__all__ = ["MIN_MPC", "MIN_CONTRIBUTION", "NYQUIST_EDGE", "block_toeplitz", "ssi_poles", "min_samples", "up_to", "mpc",
+           "ssi_stabilisation"]
 
 MIN_MPC = 0.7
 MIN_CONTRIBUTION = 3e-3
+NYQUIST_EDGE = 0.98
 
 
 def min_samples(rows: int) -> int:
@@ -140,3 +144,18 @@ def up_to(stab: Stabilisation, nmax: int) -> Stabilisation:
     with maximum order ``nmax`` gives: the automatic order search needs one SVD.
     """
     return Stabilisation({n: p for n, p in stab.poles.items() if n <= nmax}, stab.band, stab.criteria)
+
+
+def ssi_stabilisation(R: np.ndarray, fs: float, orders, rows: int, band: tuple[float, float],
+                      criteria: StabCriteria | None = None) -> Stabilisation:
+    """SSI poles of every order (:func:`ssi_poles`) labelled by :func:`fsikit.oma.polymax.stabilisation`.
+
+    SSI works on the correlations in the time domain and never sees ``band``, so its edges are no artefact and
+    the frequency-domain rule of discarding the outer 2 % of the band (``StabCriteria.edge``) is not applied:
+    with the default band 0 .. fs/2 of a 256 Hz record it dropped every pole below 2.56 Hz (the 2 Hz mode of
+    the speed record of docs/oma.md, stable at every order). Instead a pole must have at least one period
+    within the ``2 rows`` lags of ``T`` (``f > fs / (2 rows)``) and lie below ``NYQUIST_EDGE`` x fs/2.
+    """
+    lo, hi = max(band[0], fs / (2.0 * rows)), min(band[1], NYQUIST_EDGE * fs / 2)
+    crit = replace(criteria or StabCriteria(), edge=0.0)
+    return stabilisation(ssi_poles(R, fs, orders, rows, (lo, hi)), band, crit)
