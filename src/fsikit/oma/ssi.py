@@ -22,11 +22,9 @@ Dyn. 16 (1993) 841) below :data:`MIN_MPC` is dropped before the stabilisation. A
 damped) mode has MPC = 1; the noise poles of a high-order model fit the random error of the correlations with
 shapes of scattered phase (on the 60 %-noise shear frame of docs/oma.md their cluster medians are 0.07-0.94,
 the physical modes' 0.90-1.00), and where they line up over orders they become spurious "stable" clusters.
-So is a pole that explains less than :data:`MIN_CONTRIBUTION` of the correlations in ``T``: with
-``R_k = sum_j phi_j g_j^T mu_j^(k-1)`` (``phi = C Psi``, ``g = Psi^-1 G``, ``G`` the controllability's last block
-column ``O^+ T[:, -m:]``) the pole pair's share is ``2 |phi_j|^2 |g_j|^2 sum_(k<K) |mu_j|^(2k) / sum_k |R_k|^2``
-over the ``K = 2 i - 1`` lags of ``T``. The noise poles of the shear frame explain 5e-4-2e-2 (most < 8e-3), its
-physical modes 1.5e-2-0.6.
+A modal-contribution criterion (the pole's share of the correlations) was tried and is not used: on a
+displacement record the higher modes hold < 0.3 % of the correlation energy and were dropped with the noise
+poles (the 5-mode frame of docs/oma.md: 36 of 100 modes found instead of 99).
 """
 
 from __future__ import annotations
@@ -38,11 +36,10 @@ import numpy as np
 from fsikit.errors import InputError
 from fsikit.oma.polymax import Pole, StabCriteria, Stabilisation, pole_to_modal, stabilisation
 
-__all__ = ["MIN_MPC", "MIN_CONTRIBUTION", "NYQUIST_EDGE", "block_toeplitz", "ssi_poles", "min_samples", "up_to", "mpc",
+__all__ = ["MIN_MPC", "NYQUIST_EDGE", "block_toeplitz", "ssi_poles", "min_samples", "up_to", "mpc",
            "ssi_stabilisation"]
 
 MIN_MPC = 0.7
-MIN_CONTRIBUTION = 3e-3
 NYQUIST_EDGE = 0.98
 
 
@@ -82,24 +79,15 @@ def _factor(T: np.ndarray, nmax: int) -> tuple[np.ndarray, np.ndarray]:
     return U[:, :nmax], s[:nmax]
 
 
-def _contribution(phi: np.ndarray, g: np.ndarray, mu: np.ndarray, lags: int, r2: float) -> np.ndarray:
-    """Share of ``sum_k |R_k|^2`` (``r2``, ``lags`` lags) that each pole pair explains (module docstring)."""
-    a2 = np.abs(mu) ** 2
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        geo = np.where(np.abs(1 - a2) > 1e-12, (1 - a2 ** lags) / (1 - a2), lags)
-    return 2 * np.sum(np.abs(phi) ** 2, axis=0) * np.sum(np.abs(g) ** 2, axis=1) * geo / max(r2, 1e-300)
-
-
 def ssi_poles(R: np.ndarray, fs: float, orders, rows: int, band: tuple[float, float],
-              progress=lambda x: x, min_mpc: float = MIN_MPC,
-              min_contribution: float = MIN_CONTRIBUTION) -> dict[int, list[Pole]]:
+              progress=lambda x: x, min_mpc: float = MIN_MPC) -> dict[int, list[Pole]]:
     """SSI-cov poles at each order.
 
     ``R (lags, l, m)`` correlations (outputs x references, lag 0 first), ``fs`` [Hz], ``orders``
     the numbers of conjugate pole pairs (state dimension ``2 n``), ``rows`` block rows, ``band``
     [Hz]. Returns ``{order: [Pole]}`` with the stable poles inside the band whose shape has an MPC of at least
-    ``min_mpc`` and that explain at least ``min_contribution`` of the correlations (``Pole.lam`` = ``lam_c``: no
-    lag window is involved; ``participation`` = the mode shape, unit norm).
+    ``min_mpc`` (``Pole.lam`` = ``lam_c``: no lag window is involved; ``participation`` = the mode shape, unit
+    norm).
     """
     orders = sorted({int(n) for n in orders if int(n) >= 1})
     l, m = R.shape[1], R.shape[2]
@@ -111,8 +99,6 @@ def ssi_poles(R: np.ndarray, fs: float, orders, rows: int, band: tuple[float, fl
     T = block_toeplitz(R, rows)
     U, s = _factor(T, nstate)
     O = U * np.sqrt(s)[None, :]
-    G = (U.T @ T[:, -m:]) / np.sqrt(np.where(s > 0, s, 1.0))[:, None]      # O^+ [R_1; ...; R_i]
-    lags, r2 = 2 * rows - 1, float(np.sum(R[1:2 * rows] ** 2))
     Q, Rq = np.linalg.qr(O[:-l])
     M = Q.T @ O[l:]
     lo, hi = band
@@ -126,9 +112,6 @@ def ssi_poles(R: np.ndarray, fs: float, orders, rows: int, band: tuple[float, fl
         ok = (np.abs(mu) < 1) & (lam.imag > 0) & (lam.imag / (2 * np.pi) > lo) & (lam.imag / (2 * np.pi) < hi)
         phi = O[:l, :k] @ Psi[:, ok]
         keep = mpc(phi) >= min_mpc
-        if min_contribution > 0 and keep.any():
-            g = np.linalg.solve(Psi, G[:k])[ok]
-            keep &= _contribution(phi, g, mu[ok], lags, r2) >= min_contribution
         phi, lk = phi[:, keep] / np.linalg.norm(phi[:, keep], axis=0), lam[ok][keep]
         fz, zz = pole_to_modal(lk)
         out[n] = sorted((Pole(n, complex(lm), complex(lm), float(f), float(z), phi[:, j])
