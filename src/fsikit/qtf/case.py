@@ -10,6 +10,9 @@ A case is a TOML document with the sections below (all SI units)::
                  or name = "quartz-z" (Bechmann 1958 constants, fsikit.qtf.material)    thesis note 1
     [coupling]   stiffness: k in Pa (N/m per m of beam), "physical" for E h / g  Eq. (I.42),
                  or "fe" (the k_fe that makes the beam model reproduce the plane-stress FE QEPAS mode)
+    [beam]       theory: "auto" (default: "timoshenko-fe-base" when coupling.stiffness = "fe",
+                 else "euler-bernoulli"), "euler-bernoulli" (Eq. (I.1), the thesis model) or
+                 "timoshenko-fe-base" (Timoshenko prongs on the plane-stress FE base, fsikit.qtf.fe_base)
     [mount]      pad_width: width [m] of the clamped pad at the bottom of the base (default: the
                  whole bottom edge); used by the FE model (``fsikit qtf fe``)
     [fluid]      model ("full" Eq. (I.9) | "simplified" Eq. (I.12), real part dropped | "cfd"),
@@ -45,7 +48,8 @@ from pydantic import Field, field_validator, model_validator
 from fsikit.fluid.heuristic import gamma_heuristic_s
 from fsikit.io.case import CaseModel, load_case, with_overrides
 
-__all__ = ["QtfCase", "Geometry", "Segment", "Material", "Coupling", "Mount", "Fluid", "Excitation", "FLUID_MODELS",
+__all__ = ["QtfCase", "Geometry", "Segment", "Material", "Coupling", "Beam", "Mount",
+           "beam_theory", "Fluid", "Excitation", "FLUID_MODELS",
            "FluidModel", "load_qtf_case", "coupling_stiffness", "fluid_gamma", "fluid_gammas"]
 
 #: ``fluid.model`` values. ``full``: Eq. (I.9) continued to complex s; ``simplified``: Eq. (I.12)
@@ -154,6 +158,14 @@ class Coupling(CaseModel):
         return v
 
 
+class Beam(CaseModel):
+    """Which beam model carries the fork: the thesis's Euler-Bernoulli pair with coupling springs,
+    or Timoshenko prongs on the FE base (no coupling spring); ``auto`` picks the latter exactly
+    when ``coupling.stiffness = "fe"``."""
+
+    theory: Literal["auto", "euler-bernoulli", "timoshenko-fe-base"] = "auto"
+
+
 class Mount(CaseModel):
     """Where the FE model is clamped: the bottom edge of the base, or a centred pad on it [m]."""
 
@@ -218,9 +230,13 @@ class QtfCase(CaseModel):
     fluid: Fluid = Fluid()
     excitation: Excitation = Excitation()
     mount: Mount = Mount()
+    beam: Beam = Beam()
 
     @model_validator(mode="after")
     def _check(self):
+        if self.beam.theory == "timoshenko-fe-base" and self.coupling.stiffness != "fe":
+            raise ValueError('beam.theory: "timoshenko-fe-base" takes the coupling from the FE base; it needs '
+                             f'coupling.stiffness = "fe" (got {self.coupling.stiffness!r}, which it would ignore)')
         pad = self.mount.pad_width
         if pad is not None and pad > self.geometry.base_width * (1 + 1e-12):
             raise ValueError(f"mount.pad_width: must be <= base_width = {self.geometry.base_width:g} m, got {pad:g}")
@@ -244,6 +260,14 @@ def load_qtf_case(path: str | Path | None, overrides: Iterable[str] = ()) -> Qtf
         # a measured spectrum named relative to the case file
         case = with_overrides(case, {"excitation.temporal": str(Path(path).resolve().parent / t)})
     return case
+
+
+def beam_theory(case: QtfCase) -> str:
+    """The resolved ``beam.theory``: ``"timoshenko-fe-base"`` or ``"euler-bernoulli"``."""
+    t = case.beam.theory
+    if t == "auto":
+        return "timoshenko-fe-base" if case.coupling.stiffness == "fe" else "euler-bernoulli"
+    return t
 
 
 def coupling_stiffness(case: QtfCase) -> float:

@@ -43,7 +43,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fsikit.qtf.case import QtfCase, coupling_stiffness, fluid_gammas, segment_gammas
+from fsikit.qtf.case import QtfCase, beam_theory, coupling_stiffness, fluid_gammas, segment_gammas
 
 __all__ = ["Fork", "ProngSegment", "Family", "fluid_fields", "greens", "greens_s", "greens_grid", "family_grid",
            "family_green", "characteristic", "shape", "krylov", "transfer"]
@@ -55,13 +55,21 @@ FAMILIES: tuple[Family, Family] = ("symmetric", "antisymmetric")
 @dataclass(frozen=True)
 class ProngSegment:
     """One uniform prong segment: length [m], EJ [N m^2], rho A [kg/m] and its hydrodynamic
-    functions [kg/m] (antisymmetric family's ``gamma``; ``gamma_symmetric`` None: the same)."""
+    functions [kg/m] (antisymmetric family's ``gamma``; ``gamma_symmetric`` None: the same);
+    a Timoshenko segment also has a shear stiffness ``kGA`` [N] and rotary inertia ``rhoI`` [kg m]
+    (defaults: Euler-Bernoulli)."""
 
     length: float
     EJ: float
     rhoA: float
     gamma: Callable[[np.ndarray], np.ndarray] | None = None
     gamma_symmetric: Callable[[np.ndarray], np.ndarray] | None = None
+    kGA: float = float("inf")
+    rhoI: float = 0.0
+
+    @property
+    def timoshenko(self) -> bool:
+        return np.isfinite(self.kGA) or self.rhoI != 0.0
 
     def family_gamma(self, family: Family) -> Callable[[np.ndarray], np.ndarray] | None:
         if family == "symmetric" and self.gamma_symmetric is not None:
@@ -89,6 +97,9 @@ class Fork:
     gamma_symmetric: Callable[[np.ndarray], np.ndarray] | None = None
     #: a shaped prong: its segments root to tip (empty for the uniform prong L_p, EJ_p, rhoA_p)
     segments: tuple[ProngSegment, ...] = ()
+    #: the base from the plane-stress FE (:class:`fsikit.qtf.fe_base.FeBase`): the prong segments then
+    #: start at ``root.x0`` and the base beams, ``EJ_b``, ``rhoA_b`` and ``k`` are not used
+    root: object | None = None
 
     def __post_init__(self):
         if self.gamma_symmetric is not None and self.gamma is None:
@@ -96,8 +107,9 @@ class Fork:
 
     @property
     def shaped(self) -> bool:
-        """True when the prong has more than one segment (the general stepped solver is used)."""
-        return len(self.segments) > 1
+        """True when the general stepped solver is used: a prong of more than one segment, Timoshenko
+        segments or the FE base."""
+        return len(self.segments) > 1 or self.root is not None or any(g.timoshenko for g in self.segments)
 
     @property
     def L(self) -> float:
@@ -117,7 +129,11 @@ class Fork:
 
     @classmethod
     def from_case(cls, case: QtfCase, vacuum: bool = False) -> Fork:
-        """Areas ``A_b = h B/2``, ``A_p = h b``, inertias ``h (B/2)^3/12``, ``h b^3/12`` (§I.2.1)."""
+        """Areas ``A_b = h B/2``, ``A_p = h b``, inertias ``h (B/2)^3/12``, ``h b^3/12`` (§I.2.1);
+        with ``beam.theory = "timoshenko-fe-base"`` (:func:`fsikit.qtf.case.beam_theory`) the
+        Timoshenko prongs on the FE base instead."""
+        if beam_theory(case) == "timoshenko-fe-base":
+            return _fe_base_fork(case, vacuum)
         g, m = case.geometry, case.material
         h, Bh, b = g.thickness, g.base_width / 2, g.prong_width
         segs: tuple[ProngSegment, ...] = ()
@@ -146,6 +162,27 @@ class Fork:
         kb = -(s * s * (self.rhoA_b + gam) + kk) / self.EJ_b
         kp = -(s * s * (self.rhoA_p + gam)) / self.EJ_p
         return kb, kp
+
+
+def _fe_base_fork(case: QtfCase, vacuum: bool) -> Fork:
+    """The Timoshenko prongs on the FE base (:mod:`fsikit.qtf.fe_base`): segments from root.x0 with
+    ``kGA = kappa G h w`` (Cowper's kappa, G of the plane-stress material) and ``rho I = rho h w^3/12``."""
+    from fsikit.qtf.fe import material_matrix
+    from fsikit.qtf.fe_base import ROOT_OFFSET, shear_coefficient, substructure
+
+    g, m = case.geometry, case.material
+    h, E, rho = g.thickness, m.youngs_modulus, m.density
+    Q, _ = material_matrix(case)
+    kG = shear_coefficient(m.poisson_ratio) * float(Q[2, 2])
+    fl = [(None, None)] * len(g.segments()) if vacuum else segment_gammas(case)
+    segs = [ProngSegment(length=d, EJ=E * h * w ** 3 / 12, rhoA=rho * h * w, gamma=None if vacuum else anti,
+                         gamma_symmetric=None if sym is anti else sym, kGA=kG * h * w, rhoI=rho * h * w ** 3 / 12)
+            for (d, w), (sym, anti) in zip(g.segments(), fl)]
+    segs[0] = replace(segs[0], length=segs[0].length - ROOT_OFFSET * g.prong_width)
+    Bh, b = g.base_width / 2, g.prong_width
+    return Fork(L_b=g.base_length, L_p=g.prong_length, EJ_b=E * h * Bh ** 3 / 12, EJ_p=E * h * b ** 3 / 12,
+                rhoA_b=rho * h * Bh, rhoA_p=rho * h * b, k=0.0, gamma=segs[0].gamma,
+                gamma_symmetric=segs[0].gamma_symmetric, segments=tuple(segs), root=substructure(case))
 
 
 def fluid_fields(case: QtfCase) -> dict:
