@@ -13,8 +13,10 @@ from scipy.optimize import brentq
 from fsikit.cli import main
 from fsikit.qtf.case import load_qtf_case
 from fsikit.qtf.fe import fe_result, fork_modes, plane_modes
-from fsikit.qtf.model import Fork
-from fsikit.qtf.modes import vacuum_frequencies
+from fsikit.qtf.model import Fork, family_green, family_grid, transfer
+from fsikit.qtf.modes import find_modes, vacuum_frequencies
+from fsikit.qtf.psd import model_fwhm
+from fsikit.qtf.stepped import timoshenko_transfer
 
 E, NU, RHO, H = 72e9, 0.17, 2650.0, 2.5e-4
 Q_ISO = E / (1 - NU ** 2) * np.array([[1, NU, 0], [NU, 1, 0], [0, 0, (1 - NU) / 2]])
@@ -90,28 +92,111 @@ def test_fork_families_mirror(case_path):
     assert r["parity"][0] < 0 < r["parity"][1]
 
 
+def test_timoshenko_transfer():
+    """The closed-form Timoshenko transfer matrix equals expm(S d) (series and closed-form branches,
+    complex s), reduces to the Euler-Bernoulli Krylov matrix for kGA = inf, rho I = 0, and its
+    clamped-free zeros are the Timoshenko cantilever frequencies of the (independent) eig solver."""
+    from scipy.linalg import expm
+
+    w = 1e-3
+    A, I, G = w * H, H * w ** 3 / 12, E / (2 * (1 + NU))
+    kGA = 10 * (1 + NU) / (12 + 11 * NU) * G * A
+    s = np.array([2e3j, 3e5j + 40.0, 2e6j - 1e3, 1e7j])
+    for d in (1e-4, 3e-3, 1e-2):
+        P, R = s ** 2 * RHO * A * (1 + 0.01j), s ** 2 * RHO * I
+        T = timoshenko_transfer(P, R, kGA, E * I, d)
+        S = np.zeros((s.size, 4, 4), complex)
+        S[:, 0, 1], S[:, 0, 3], S[:, 1, 2], S[:, 2, 3], S[:, 2, 1], S[:, 3, 0] = 1, -1 / kGA, 1 / (E * I), 1, R, -P
+        ref = np.stack([expm(m * d) for m in S])
+        assert np.abs(T - ref).max() <= 1e-9 * np.abs(ref).max()
+        eb = timoshenko_transfer(P, 0.0, np.inf, E * I, d)
+        ref = transfer(-P / (E * I), E * I, d)
+        assert np.allclose(eb, ref, rtol=1e-11, atol=1e-11 * np.abs(ref).max())
+    L = 5 * w
+    f_ref = timoshenko(L, w)
+
+    def det(f):
+        sw = 2j * np.pi * f
+        T = timoshenko_transfer(sw ** 2 * RHO * A, sw ** 2 * RHO * I, kGA, E * I, L)
+        return np.linalg.det(T[2:, 2:]).real
+
+    f = [brentq(det, 0.99 * fr, 1.01 * fr, xtol=1e-9 * fr) for fr in f_ref]
+    assert np.allclose(f, f_ref, rtol=1e-8)
+
+
+@pytest.fixture(scope="module")
+def fe_base_fork(tmp_path_factory):
+    """S15 with coupling "fe": Timoshenko prongs on the FE base (its own cold cache)."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("FSIKIT_CACHE", str(tmp_path_factory.mktemp("febase")))
+    from pathlib import Path
+
+    case = load_qtf_case(Path(__file__).parents[2] / "examples" / "qtf_s15.toml", ["coupling.stiffness=fe"])
+    fork = Fork.from_case(case)
+    mp.undo()
+    return fork
+
+
+def test_fe_base_green_reciprocal_and_pole(fe_base_fork):
+    """Timoshenko prongs on the FE base: G(x, xi) = G(xi, x) (Maxwell-Betti; points in the FE part are
+    clipped to the interface x0), the grid path equals the pointwise one, and the pole's Q equals the
+    converged f/FWHM of the Green's function (the model is one analytic system)."""
+    fork = fe_base_fork
+    assert fork.root is not None and fork.root.x0 > fork.L_b
+    x = np.array([0.5 * fork.L_b, fork.root.x0 + 1e-4, 0.7 * fork.L, fork.L])
+    s = 2j * np.pi * np.array([9e3, 15e3, 40e3])
+    for fam in ("symmetric", "antisymmetric"):
+        g = family_green(fork, fam, x[:, None, None], x[None, :, None], s[None, None, :])
+        assert np.allclose(g, np.swapaxes(g, 0, 1), rtol=1e-9, atol=0)
+        assert np.allclose(g[0], family_green(fork, fam, fork.root.x0, x[:, None], s[None, :]), rtol=1e-12)
+    gs, ga = family_grid(fork, x, x, s, complex_s=True)
+    assert np.allclose(ga, family_green(fork, "antisymmetric", x[:, None, None], x[None, :, None], s), rtol=1e-10)
+    q = next(m for m in find_modes(fork, 2e4) if m.family == "antisymmetric")
+    fw = model_fwhm(lambda f: np.abs(family_green(fork, "antisymmetric", fork.L, fork.L, 2j * np.pi * f)) ** 2,
+                    q.f_hz, q.q_pole)
+    assert fw.q == pytest.approx(q.q_pole, rel=1e-5)
+
+
+def _family_table(case):
+    res = fe_result(case)
+    fork = Fork.from_case(case, vacuum=True)
+    out = {}
+    for fam in ("symmetric", "antisymmetric"):
+        fe = np.array([m["f_hz"] for m in res["modes"] if m["family"] == fam])[:4]
+        out[fam] = (fe, np.array(vacuum_frequencies(fork, fam, 1.1 * fe[-1]))[:4])
+    return res, out
+
+
 @pytest.mark.slow
 def test_fork_mesh_convergence_and_fe_coupling(case_path, tmp_path, monkeypatch):
-    """QEPAS frequency converged to 1e-4 between the two meshes; k_fe makes the beam model hit the
-    FE QEPAS frequency; the beam model's families against the FE ones (measured, docs/qtf.md):
-    the first two of each family within 5 % (the symmetric family's base, two free beams of
-    width B/2 in the beam model, is softer than the FE's solid base: -4 % on the first mode); the
-    third symmetric mode of the Euler-Bernoulli model is > 10 % high: S15's prongs are stubby
-    (L_p/b = 4.7), where shear and rotary inertia lower mode 3 by ~27 % (the prong test above)."""
+    """QEPAS frequency converged to 1e-4 between the two meshes; k_fe makes the Euler-Bernoulli
+    model hit the FE QEPAS frequency; with coupling "fe" (Timoshenko prongs on the FE base, no
+    fitted parameter) the first four modes of each family, the prongs' axial mode included (the
+    third; it is in both models), agree with the whole-fork FE: measured within 0.05 % (S15)."""
     monkeypatch.setenv("FSIKIT_CACHE", str(tmp_path))
     case = load_qtf_case(case_path, ["coupling.stiffness=fe"])
-    res = fe_result(case)
+    res, table = _family_table(case)
     assert res["mesh"]["converged_change"] < 1e-4
-    fork = Fork.from_case(case, vacuum=True)
-    for fam in ("symmetric", "antisymmetric"):
-        beam = np.array(vacuum_frequencies(fork, fam, 2.5e5))[:3]
-        fe = np.array([m["f_hz"] for m in res["modes"] if m["family"] == fam and m["ux_fraction"] > 0.5])[:3]
-        assert np.all(np.abs(beam[:2] / fe[:2] - 1) < 0.05)
-        if fam == "symmetric":
-            assert beam[2] / fe[2] - 1 > 0.10
-        if fam == "antisymmetric":
-            assert beam[0] == pytest.approx(fe[0], rel=1e-9)
+    for fe, beam in table.values():
+        assert np.all(np.abs(beam / fe - 1) < 2e-3)
+    eb = Fork.from_case(load_qtf_case(case_path, ["coupling.stiffness=fe", "beam.theory=euler-bernoulli"]), True)
+    assert vacuum_frequencies(eb, "antisymmetric", 2e4)[0] == pytest.approx(res["qepas"]["f_hz"], rel=1e-9)
     assert fe_result(case)["cached"]
+
+
+@pytest.mark.slow
+def test_thead_families_vs_fe(tmp_path, monkeypatch):
+    """The T-head (examples/qtf_thead.toml): the first three modes of each family within 1 %
+    (measured <= 0.71 %); the third flexural one (fourth mode) is 1.2 % / 2.2 % high: the 2 mm long,
+    2.8 mm wide head (L/w = 0.7) is no beam."""
+    from pathlib import Path
+
+    monkeypatch.setenv("FSIKIT_CACHE", str(tmp_path))
+    case = load_qtf_case(Path(__file__).parents[2] / "examples" / "qtf_thead.toml")
+    _, table = _family_table(case)
+    for fe, beam in table.values():
+        assert np.all(np.abs(beam[:3] / fe[:3] - 1) < 1e-2)
+        assert 0 < beam[3] / fe[3] - 1 < 0.03
 
 
 def test_fe_bad_input(capsys, case_path):

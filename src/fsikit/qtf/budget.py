@@ -48,8 +48,15 @@ def qepas_mode(fork: Fork) -> Mode:
 
 
 def _pieces(fork: Fork) -> list[tuple[float, float, float, float]]:
-    """(start, end, EJ, rho A) of the base and of each prong segment [m, m, N m^2, kg/m]."""
+    """(start, end, EJ, rho A) of the base and of each prong segment [m, m, N m^2, kg/m]; with the FE
+    base (``fork.root``) its part [0, x0] has no beam (and no bending energy on the beam's abscissa)."""
     segs = fork.segments or ()
+    if fork.root is not None:
+        out, a = [(0.0, fork.root.x0, fork.EJ_b, fork.rhoA_b)], fork.root.x0
+        for g in segs:
+            out.append((a, a + g.length, g.EJ, g.rhoA))
+            a += g.length
+        return out
     out = [(0.0, fork.L_b, fork.EJ_b, fork.rhoA_b)]
     if not segs:
         return out + [(fork.L_b, fork.L, fork.EJ_p, fork.rhoA_p)]

@@ -25,7 +25,7 @@ from scipy.optimize import brentq, least_squares
 
 from fsikit.errors import InputError
 from fsikit.io.case import with_overrides
-from fsikit.qtf.case import QtfCase, coupling_stiffness
+from fsikit.qtf.case import QtfCase, beam_theory, coupling_stiffness
 from fsikit.qtf.model import Fork, fluid_fields
 from fsikit.qtf.modes import Mode, find_modes, pole, q_from_pole, vacuum_frequencies
 from fsikit.qtf.physical import alpha_L
@@ -210,6 +210,9 @@ def fit_psd(case: QtfCase, f_hz: np.ndarray, measured: np.ndarray, free: Sequenc
     scatter is uniform), sandwich for linear ones."""
     if robust is None:
         robust = not log_residuals
+    if "k" in free and beam_theory(case) == "timoshenko-fe-base":
+        raise InputError('the FE base has no coupling spring to fit; drop k from --free or set '
+                         'beam.theory = "euler-bernoulli"', field="free")
     f, m, free, bounds = _checked(case, f_hz, measured, free, bounds, log_residuals)
     base = Fork.from_case(case)
     xi = load_points(case)

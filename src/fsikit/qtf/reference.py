@@ -215,7 +215,10 @@ def reference_greens(fork: Fork, x: ArrayLike, xi: ArrayLike, omega: ArrayLike,
 
     One 24x24 system per (xi, omega) (Eqs. (I.21)-(I.30), A.1-A.4), ``omega > 0`` [rad/s];
     complex ``omega`` is accepted (then ``s = i omega``). With ``loaded_beam=2`` the force is on
-    beam 2 and the result is (G_12, G_22) (used to test the symmetry G_22 = G_11)."""
+    beam 2 and the result is (G_12, G_22) (used to test the symmetry G_22 = G_11). Euler-Bernoulli
+    forks only (no Timoshenko segments, no FE base)."""
+    if fork.root is not None or any(g.timoshenko for g in fork.segments):
+        raise ValueError("reference_greens: the 24x24 reference is the thesis's Euler-Bernoulli model only")
     x = np.atleast_1d(np.asarray(x, dtype=float))
     xi = np.atleast_1d(np.asarray(xi, dtype=float))
     w = np.atleast_1d(np.asarray(omega, dtype=complex))
