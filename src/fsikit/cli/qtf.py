@@ -53,6 +53,9 @@ def _modes(args, ctx: Context) -> dict:
         res = modes_summary(case, args.fmax)
     except ArithmeticError as exc:      # a pole search that does not converge (e.g. overdamped mode)
         raise InputError(str(exc), field="fluid") from None
+    from fsikit.qtf.case import beam_theory
+
+    res["beam_theory"] = beam_theory(case)
     for key in ("qepas", "first_symmetric"):
         e = res[key]
         if e:
@@ -87,7 +90,7 @@ def _modes(args, ctx: Context) -> dict:
 
 
 def _psd(args, ctx: Context) -> dict:
-    from fsikit.qtf.case import coupling_stiffness
+    from fsikit.qtf.case import beam_theory, coupling_stiffness
     from fsikit.qtf.figures import fig_psd
     from fsikit.qtf.model import Fork
     from fsikit.qtf.psd import case_psd, fwhm, read_spectrum
@@ -98,7 +101,9 @@ def _psd(args, ctx: Context) -> dict:
     chunks = np.array_split(f, max(1, f.size // 2000))
     p = np.concatenate([case_psd(case, c, fork) for c in ctx.progress(chunks, total=len(chunks), desc="PSD")])
     res = {"n": int(f.size), "fmin_hz": float(f[0]), "fmax_hz": float(f[-1]), "df_hz": args.df,
-           "excitation": case.excitation.temporal, "k": coupling_stiffness(case), "alpha": case.fluid.alpha}
+           "excitation": case.excitation.temporal, "alpha": case.fluid.alpha, "beam_theory": beam_theory(case),
+           # the FE base has no coupling spring: k is null there
+           "k": None if fork.root is not None else coupling_stiffness(case)}
     try:
         r = fwhm(f, p)
         res.update({"f_peak_hz": r.f_peak_hz, "psd_peak": r.peak, "fwhm_hz": r.fwhm_hz, "q_fwhm": r.q,
