@@ -137,24 +137,63 @@ def fe_base_fork(tmp_path_factory):
     return fork
 
 
-def test_fe_base_green_reciprocal_and_pole(fe_base_fork):
-    """Timoshenko prongs on the FE base: G(x, xi) = G(xi, x) (Maxwell-Betti; points in the FE part are
-    clipped to the interface x0), the grid path equals the pointwise one, and the pole's Q equals the
-    converged f/FWHM of the Green's function (the model is one analytic system)."""
+def test_fe_base_green_direct_and_pole(fe_base_fork):
+    """Timoshenko prongs on the FE base: the separable Green's function r(min) . m(max) (which assumes
+    Maxwell-Betti reciprocity) equals the direct solution ``w(x) = r(x) . m(xi) + T(xi -> x)[w, V]`` for
+    x > xi (so the coupled system is self-adjoint); points in the FE part move with the interface;
+    the grid path equals the pointwise one; the pole's Q equals the converged f/FWHM of the Green's
+    function (one analytic system)."""
+    from fsikit.qtf import stepped
+
     fork = fe_base_fork
     assert fork.root is not None and fork.root.x0 > fork.L_b
-    x = np.array([0.5 * fork.L_b, fork.root.x0 + 1e-4, 0.7 * fork.L, fork.L])
-    s = 2j * np.pi * np.array([9e3, 15e3, 40e3])
+    xi, x = np.array([fork.root.x0 + 1e-4, 0.6 * fork.L]), np.array([0.8 * fork.L, fork.L])
+    s = 2j * np.pi * np.array([9e3, 15e3, 40e3]) - 30.0
     for fam in ("symmetric", "antisymmetric"):
-        g = family_green(fork, fam, x[:, None, None], x[None, :, None], s[None, None, :])
-        assert np.allclose(g, np.swapaxes(g, 0, 1), rtol=1e-9, atol=0)
-        assert np.allclose(g[0], family_green(fork, fam, fork.root.x0, x[:, None], s[None, :]), rtol=1e-12)
-    gs, ga = family_grid(fork, x, x, s, complex_s=True)
-    assert np.allclose(ga, family_green(fork, "antisymmetric", x[:, None, None], x[None, :, None], s), rtol=1e-10)
+        pcs, Y = stepped._chain(fork, fam, s), stepped._start(fork, fam, s)
+        Ainv = stepped._ainv(pcs, fork, Y)
+        for p in xi:
+            _, m = stepped._factors(pcs, fork, Y, Ainv, np.full(s.shape, p))
+            for q in x:
+                r, _ = stepped._factors(pcs, fork, Y, Ainv, np.full(s.shape, q))
+                direct = (r * m).sum(-1) + stepped.span(pcs, p, q)[..., 0, 3]
+                assert np.allclose(family_green(fork, fam, q, p, s), direct, rtol=1e-9)
+        g0 = family_green(fork, fam, 0.5 * fork.L_b, x[:, None], s[None, :])
+        assert np.allclose(g0, family_green(fork, fam, fork.root.x0, x[:, None], s[None, :]), rtol=1e-12)
+    pts = np.concatenate([xi, x])
+    gs, ga = family_grid(fork, pts, pts, s, complex_s=True)
+    assert np.allclose(ga, family_green(fork, "antisymmetric", pts[:, None, None], pts[None, :, None], s),
+                       rtol=1e-10)
     q = next(m for m in find_modes(fork, 2e4) if m.family == "antisymmetric")
     fw = model_fwhm(lambda f: np.abs(family_green(fork, "antisymmetric", fork.L, fork.L, 2j * np.pi * f)) ** 2,
                     q.f_hz, q.q_pole)
     assert fw.q == pytest.approx(q.q_pole, rel=1e-5)
+
+
+def test_fe_joint_of_a_uniform_strip_is_timoshenko(case_path):
+    """An FE joint between two equal widths (a piece of uniform prong, length = its width) in the
+    middle of a clamped prong (L/w = 5) gives the Timoshenko cantilever's first three frequencies
+    within 0.3 % (the rigid end sections stiffen it slightly)."""
+    from fsikit.qtf.fe_base import ProngJoint, _joint_matrices
+
+    case = load_qtf_case(case_path, ["material.poisson_ratio=0.17"])
+    w = 1e-3
+    d = _joint_matrices(case, w, w, 4)
+    jt = ProngJoint(length=d["length"], K=d["K"], M=d["M"], Mf=d["Mf"])
+    A, I = w * H, H * w ** 3 / 12
+    kGA = 10 * (1 + NU) / (12 + 11 * NU) * E / (2 * (1 + NU)) * A
+    L, cut = 5 * w, 2 * w
+
+    def det(f):
+        s = 2j * np.pi * f
+        T1 = timoshenko_transfer(s * s * RHO * A, s * s * RHO * I, kGA, E * I, cut)
+        T2 = timoshenko_transfer(s * s * RHO * A, s * s * RHO * I, kGA, E * I, L - cut - jt.length)
+        T = T2 @ jt.transfer("antisymmetric", s) @ T1
+        return (np.linalg.det(T[2:, 2:]) * jt.pole_factor("antisymmetric", s) ** 2).real
+
+    ref = timoshenko(L, w)
+    f = [brentq(det, 0.95 * fr, 1.05 * fr, xtol=1e-9 * fr) for fr in ref]
+    assert np.all(np.abs(np.array(f) / ref - 1) < 3e-3)
 
 
 def _family_table(case):
@@ -186,17 +225,17 @@ def test_fork_mesh_convergence_and_fe_coupling(case_path, tmp_path, monkeypatch)
 
 @pytest.mark.slow
 def test_thead_families_vs_fe(tmp_path, monkeypatch):
-    """The T-head (examples/qtf_thead.toml): the first three modes of each family within 1 %
-    (measured <= 0.71 %); the third flexural one (fourth mode) is 1.2 % / 2.2 % high: the 2 mm long,
-    2.8 mm wide head (L/w = 0.7) is no beam."""
+    """The T-head (examples/qtf_thead.toml, an FE joint at the width step): the first four modes of
+    each family (the third is the prongs' axial mode) within 1 % of the whole-fork FE (measured
+    <= 0.50 %; without the joint the fourth was +1.2 % / +2.2 %: the 2 mm long, 2.8 mm wide head is
+    no beam)."""
     from pathlib import Path
 
     monkeypatch.setenv("FSIKIT_CACHE", str(tmp_path))
     case = load_qtf_case(Path(__file__).parents[2] / "examples" / "qtf_thead.toml")
     _, table = _family_table(case)
     for fe, beam in table.values():
-        assert np.all(np.abs(beam[:3] / fe[:3] - 1) < 1e-2)
-        assert 0 < beam[3] / fe[3] - 1 < 0.03
+        assert np.all(np.abs(beam / fe - 1) < 1e-2)
 
 
 def test_fe_bad_input(capsys, case_path):

@@ -41,8 +41,8 @@ import numpy as np
 
 from fsikit.errors import InputError
 
-__all__ = ["ROOT_OFFSET", "N_BASE_MODES", "FeBase", "substructure", "start_columns", "characteristic",
-           "shear_coefficient"]
+__all__ = ["ROOT_OFFSET", "N_BASE_MODES", "FeBase", "ProngJoint", "substructure", "start_columns",
+           "characteristic", "shear_coefficient", "joints"]
 
 CACHE_VERSION = 1
 #: the FE part reaches this many root widths into each prong (the rigid interface section)
@@ -232,3 +232,147 @@ def substructure(case, across: int = 2) -> FeBase:
     axial[0] = (segs[0][0] - ROOT_OFFSET * g.prong_width,) + axial[0][1:]
     fams = {f: tuple(v) for f, v in data["families"].items()}
     return FeBase(x0=float(data["x0"]), families=fams, axial=tuple(axial))
+
+
+# ---------------------------------------------------------------------------------------------
+# FE joints at the prong's width steps
+
+
+@dataclass(frozen=True)
+class ProngJoint:
+    """The FE piece around a width step of the prong: ``ROOT_OFFSET`` widths of the segment below
+    and of the one above, cut by rigid sections at both ends (``q = (w_1, psi_1, w_2, psi_2)``).
+    Guyan (static) reduction, bending only (the piece is symmetric about the prong's axis, so the
+    axial motion decouples; the axial bar of the prong runs through it): ``D(s) = K + s^2 M +
+    s^2 sum_r Gamma_r(s) Mf_r``, the fluid line load of each of the two widths distributed over the
+    section (``Mf_r = int_r u_x v_x / w_r dA``). ``gamma`` (s -> (..., 2)) are the two widths'
+    hydrodynamic functions [kg/m] of the antisymmetric family, ``gamma_symmetric`` the symmetric
+    one's (None: the same)."""
+
+    length: float
+    K: tuple
+    M: tuple
+    Mf: tuple
+    gamma: object | None = None
+    gamma_symmetric: object | None = None
+    timoshenko = True            # handled by the general stepped solver
+
+    def family_gamma(self, family: str):
+        if family == "symmetric" and self.gamma_symmetric is not None:
+            return self.gamma_symmetric
+        return self.gamma
+
+    def dynamic_stiffness(self, family: str, s) -> np.ndarray:
+        """D(s) (..., 4, 4) [N/m, N, N m] over (w_1, psi_1, w_2, psi_2)."""
+        s = np.asarray(s, dtype=complex)
+        s2 = (s * s)[..., None, None]
+        D = np.asarray(self.K) + s2 * np.asarray(self.M)
+        fn = self.family_gamma(family)
+        if fn is not None:
+            g = fn(s)
+            Mf = np.asarray(self.Mf)
+            D = D + s2 * (g[..., 0, None, None] * Mf[0] + g[..., 1, None, None] * Mf[1])
+        return D
+
+    def transfer(self, family: str, s) -> np.ndarray:
+        """Transfer matrix (..., 4, 4) of ``(w, psi, M, V)`` across the joint: the beam below exerts
+        ``(V_1, -M_1)`` on it, the beam above ``(-V_2, M_2)``; with ``X = D_12^-1``, ``P = [[0, 1], [-1, 0]]``:
+        ``T = [[-X D_11, X P], [P (D_21 - D_22 X D_11), P D_22 X P]]`` (poles where det D_12 = 0)."""
+        D = self.dynamic_stiffness(family, s)
+        D11, D12, D21, D22 = D[..., :2, :2], D[..., :2, 2:], D[..., 2:, :2], D[..., 2:, 2:]
+        det = D12[..., 0, 0] * D12[..., 1, 1] - D12[..., 0, 1] * D12[..., 1, 0]
+        X = np.stack([np.stack([D12[..., 1, 1], -D12[..., 0, 1]], -1),
+                      np.stack([-D12[..., 1, 0], D12[..., 0, 0]], -1)], -2) / det[..., None, None]
+        P = np.array([[0.0, 1.0], [-1.0, 0.0]])
+        T = np.empty(D.shape, complex)
+        XD11 = X @ D11
+        T[..., :2, :2], T[..., :2, 2:] = -XD11, X @ P
+        T[..., 2:, :2] = P @ (D21 - D22 @ XD11)
+        T[..., 2:, 2:] = P @ D22 @ X @ P
+        return T
+
+    def pole_factor(self, family: str, s) -> np.ndarray:
+        """det D_12(s): the characteristic function times its square is entire."""
+        D12 = self.dynamic_stiffness(family, s)[..., :2, 2:]
+        return D12[..., 0, 0] * D12[..., 1, 1] - D12[..., 0, 1] * D12[..., 1, 0]
+
+
+def _joint_matrices(case, w1: float, w2: float, across: int) -> dict:
+    """Guyan-reduced bending K, M, Mf (4 x 4) of the step piece (widths w1 below, w2 above)."""
+    from scipy.sparse.linalg import splu
+    from skfem import Basis, BilinearForm, ElementTriP2, ElementVector
+    from threadpoolctl import threadpool_limits
+
+    from fsikit.qtf.fe import CORNER, _assemble, _components, feature_size, grid_mesh, material_matrix
+
+    c1, c2 = ROOT_OFFSET * w1, ROOT_OFFSET * w2
+    a = feature_size(case)
+    mesh = grid_mesh([(-w1 / 2, w1 / 2, 0.0, c1), (-w2 / 2, w2 / 2, c1, c1 + c2)], a / across, CORNER * a)
+    Q, rho = material_matrix(case)
+    basis, K, M = _assemble(mesh, Q, rho, case.geometry.thickness)
+    comp = _components(basis)
+    B0, R0 = _interface(basis, comp, 0.0, w1, 0.0, 1e-9 * case.length)
+    B1, R1 = _interface(basis, comp, 0.0, w2, c1 + c2, 1e-9 * case.length)
+    n0 = B0.size // 2                      # _interface lists the section twice (side +-1, axis 0)
+    B = np.concatenate([B0[:n0], B1[:B1.size // 2]])
+    R = np.zeros((B.size, 6))
+    R[:n0, :3], R[n0:, 3:] = R0[:n0, :3], R1[:B1.size // 2, :3]
+    interior = np.setdiff1d(np.arange(basis.N), B)
+    K, M = K.tocsr(), M.tocsr()
+    with threadpool_limits(1):
+        Psi = np.zeros((basis.N, 6))
+        Psi[B] = R
+        Psi[interior] = -splu(K[interior][:, interior].tocsc()).solve(K[interior][:, B] @ R)
+    def fluid(region):
+        @BilinearForm
+        def form(u, v, w):
+            x1 = w.x[1]
+            inside = (x1 < c1) if region == 0 else (x1 >= c1)
+            return inside * u[0] * v[0] / (w1 if region == 0 else w2)
+        return form.assemble(Basis(mesh, ElementVector(ElementTriP2()), intorder=4))
+
+    bend = [0, 1, 3, 4]
+    red = {n: (Psi.T @ (A @ Psi))[np.ix_(bend, bend)] for n, A in (("K", K), ("M", M))}
+    red["Mf"] = [(Psi.T @ (fluid(r) @ Psi))[np.ix_(bend, bend)] for r in (0, 1)]
+    return {k: np.asarray(v).tolist() for k, v in red.items()} | {"length": c1 + c2}
+
+
+def _pair(f1, f2):
+    """s -> (..., 2): the hydrodynamic functions of the joint's two widths (None in vacuum)."""
+    if f1 is None:
+        return None
+    return lambda s: np.stack([f1(s), f2(s)], -1)
+
+
+def joints(case, gammas: list, across: int = 2) -> dict:
+    """``{i: ProngJoint}`` for every width step between segments i and i + 1 (cached like the base);
+    ``gammas`` the segments' ``(Gamma_sym, Gamma_anti)`` (None, None in vacuum)."""
+    from fsikit.io.atomic import write_json
+    from fsikit.qtf.fe import _key, cache_dir
+
+    segs = case.geometry.segments()
+    out = {}
+    for i in range(len(segs) - 1):
+        (_, w1), (_, w2) = segs[i], segs[i + 1]
+        if abs(w2 - w1) <= 1e-9 * w1:
+            continue
+        key = hashlib.sha256(f"joint{CACHE_VERSION}-{ROOT_OFFSET}-{w1!r}-{w2!r}-{_key(case, 2 * across, 0)}".encode())
+        path = cache_dir() / f"joint_{key.hexdigest()[:32]}.json"
+        data = None
+        if path.exists():
+            try:
+                data = json.loads(path.read_text())
+            except (OSError, ValueError):
+                data = None
+        if data is None:
+            data = _joint_matrices(case, w1, w2, 2 * across)
+            try:
+                write_json(path, data)
+            except OSError:
+                pass
+        (s1, a1), (s2, a2) = gammas[i], gammas[i + 1]
+        anti = _pair(a1, a2)
+        sym = None if s1 is a1 and s2 is a2 else _pair(s1, s2)
+        out[i] = ProngJoint(length=data["length"], K=tuple(map(tuple, data["K"])), M=tuple(map(tuple, data["M"])),
+                            Mf=tuple(tuple(map(tuple, m)) for m in data["Mf"]), gamma=anti, gamma_symmetric=sym)
+    return out

@@ -166,23 +166,35 @@ class Fork:
 
 def _fe_base_fork(case: QtfCase, vacuum: bool) -> Fork:
     """The Timoshenko prongs on the FE base (:mod:`fsikit.qtf.fe_base`): segments from root.x0 with
-    ``kGA = kappa G h w`` (Cowper's kappa, G of the plane-stress material) and ``rho I = rho h w^3/12``."""
+    ``kGA = kappa G h w`` (Cowper's kappa, G of the plane-stress material) and ``rho I = rho h w^3/12``,
+    an FE joint (:class:`fsikit.qtf.fe_base.ProngJoint`) at every width step; each FE piece takes
+    ``ROOT_OFFSET`` widths off the segments it reaches into."""
+    from fsikit.errors import InputError
     from fsikit.qtf.fe import material_matrix
-    from fsikit.qtf.fe_base import ROOT_OFFSET, shear_coefficient, substructure
+    from fsikit.qtf.fe_base import ROOT_OFFSET, joints, shear_coefficient, substructure
 
     g, m = case.geometry, case.material
     h, E, rho = g.thickness, m.youngs_modulus, m.density
     Q, _ = material_matrix(case)
     kG = shear_coefficient(m.poisson_ratio) * float(Q[2, 2])
     fl = [(None, None)] * len(g.segments()) if vacuum else segment_gammas(case)
-    segs = [ProngSegment(length=d, EJ=E * h * w ** 3 / 12, rhoA=rho * h * w, gamma=None if vacuum else anti,
-                         gamma_symmetric=None if sym is anti else sym, kGA=kG * h * w, rhoI=rho * h * w ** 3 / 12)
-            for (d, w), (sym, anti) in zip(g.segments(), fl)]
-    segs[0] = replace(segs[0], length=segs[0].length - ROOT_OFFSET * g.prong_width)
+    jts = joints(case, fl)
+    chain = []
+    for i, ((d, w), (sym, anti)) in enumerate(zip(g.segments(), fl)):
+        cut = ROOT_OFFSET * w * ((i == 0 or (i - 1) in jts) + (i in jts))
+        if d <= cut:
+            raise InputError(f"segment {i} ({d:g} m) is not longer than the FE pieces at its ends ({cut:g} m: "
+                             f"{ROOT_OFFSET:g} x its width each); use beam.theory = \"euler-bernoulli\"",
+                             field="geometry.sections")
+        chain.append(ProngSegment(length=d - cut, EJ=E * h * w ** 3 / 12, rhoA=rho * h * w,
+                                  gamma=None if vacuum else anti, gamma_symmetric=None if sym is anti else sym,
+                                  kGA=kG * h * w, rhoI=rho * h * w ** 3 / 12))
+        if i in jts:
+            chain.append(jts[i])
     Bh, b = g.base_width / 2, g.prong_width
     return Fork(L_b=g.base_length, L_p=g.prong_length, EJ_b=E * h * Bh ** 3 / 12, EJ_p=E * h * b ** 3 / 12,
-                rhoA_b=rho * h * Bh, rhoA_p=rho * h * b, k=0.0, gamma=segs[0].gamma,
-                gamma_symmetric=segs[0].gamma_symmetric, segments=tuple(segs), root=substructure(case))
+                rhoA_b=rho * h * Bh, rhoA_p=rho * h * b, k=0.0, gamma=chain[0].gamma,
+                gamma_symmetric=chain[0].gamma_symmetric, segments=tuple(chain), root=substructure(case))
 
 
 def fluid_fields(case: QtfCase) -> dict:

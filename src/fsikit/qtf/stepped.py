@@ -103,6 +103,12 @@ def _chain(fork: Fork, family: Family, s: ArrayLike) -> list:
         out.append((0.0, fork.L_b, lambda dd, kb=kb: transfer(kb, fork.EJ_b, dd)))
     a = fork.L_b if fork.root is None else fork.root.x0
     for g in fork.segments:
+        if hasattr(g, "dynamic_stiffness"):         # an FE joint (fe_base.ProngJoint): all or nothing
+            TJ = g.transfer(family, s)
+            out.append((a, g.length, lambda dd, TJ=TJ, d=g.length:
+                        np.where((np.asarray(dd) >= d * (1 - 1e-9))[..., None, None], TJ, np.eye(4))))
+            a += g.length
+            continue
         fn = g.family_gamma(family)
         gam = 0.0 if fn is None else fn(s)
         if g.timoshenko:
@@ -130,6 +136,23 @@ def _x0(fork: Fork) -> float:
     return 0.0 if fork.root is None else fork.root.x0
 
 
+def _joint_spans(fork: Fork) -> list[tuple[float, float]]:
+    a, out = _x0(fork) if fork.root is not None else fork.L_b, []
+    for g in fork.segments:
+        if hasattr(g, "dynamic_stiffness"):
+            out.append((a, a + g.length))
+        a += g.length
+    return out
+
+
+def _clip(fork: Fork, p) -> np.ndarray:
+    """Abscissae [m] moved out of the FE parts: below x0 to x0, inside a joint to its lower section."""
+    p = np.maximum(np.asarray(p, dtype=float), _x0(fork))
+    for a, b in _joint_spans(fork):
+        p = np.where((p > a) & (p < b), a, p)
+    return p
+
+
 def _start(fork: Fork, family: Family, s) -> np.ndarray | None:
     """Start columns (..., 4, 2) at x0 (``fork.root``), None for the clamp (columns M_0, V_0)."""
     if fork.root is None:
@@ -155,7 +178,11 @@ def characteristic(fork: Fork, family: Family, s: ArrayLike) -> np.ndarray:
     if fork.root is not None:
         from fsikit.qtf import fe_base
 
-        return fe_base.characteristic(fork.root, family, span(pcs, fork.root.x0, fork.L), s)
+        D = fe_base.characteristic(fork.root, family, span(pcs, fork.root.x0, fork.L), s)
+        for g in fork.segments:
+            if hasattr(g, "pole_factor"):
+                D = D * g.pole_factor(family, s) ** 2
+        return D
     A = _A(pcs, fork, None)
     return A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
 
@@ -163,7 +190,7 @@ def characteristic(fork: Fork, family: Family, s: ArrayLike) -> np.ndarray:
 def _factors(pcs, fork: Fork, Y, Ainv: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """r(p), m(p) (..., 2) of the separable Green's function (see the module docstring)."""
     x0 = _x0(fork)
-    p = np.maximum(p, x0)
+    p = _clip(fork, p)
     r = _cols(span(pcs, x0, p), Y)[..., 0, :]
     c = span(pcs, p, fork.L)[..., 2:, 3]
     m = -(Ainv @ c[..., None])[..., 0]
@@ -209,7 +236,7 @@ def shape(fork: Fork, family: Family, s: complex, x: ArrayLike) -> np.ndarray:
     """Deflection w(x) of the unforced family at s, normalised w(L) = 1 (cf. model.shape)."""
     s = np.asarray(s, complex)
     x0 = _x0(fork)
-    x = np.maximum(np.asarray(x, dtype=float), x0)
+    x = _clip(fork, x)
     pcs, Y = _chain(fork, family, s), _start(fork, family, s)
     A = _A(pcs, fork, Y)
     row = A[0] if np.abs(A[0]).sum() >= np.abs(A[1]).sum() else A[1]
