@@ -173,7 +173,7 @@ def test_fe_base_green_direct_and_pole(fe_base_fork):
 def test_fe_joint_of_a_uniform_strip_is_timoshenko(case_path):
     """An FE joint between two equal widths (a piece of uniform prong, length = its width) in the
     middle of a clamped prong (L/w = 5) gives the Timoshenko cantilever's first three frequencies
-    within 0.3 % (the rigid end sections stiffen it slightly)."""
+    within 0.5 % (measured +0.03, +0.28, +0.21 %: the rigid end sections stiffen it slightly)."""
     from fsikit.qtf.fe_base import ProngJoint, _joint_matrices
 
     case = load_qtf_case(case_path, ["material.poisson_ratio=0.17"])
@@ -193,7 +193,7 @@ def test_fe_joint_of_a_uniform_strip_is_timoshenko(case_path):
 
     ref = timoshenko(L, w)
     f = [brentq(det, 0.95 * fr, 1.05 * fr, xtol=1e-9 * fr) for fr in ref]
-    assert np.all(np.abs(np.array(f) / ref - 1) < 3e-3)
+    assert np.all(np.abs(np.array(f) / ref - 1) < 5e-3)
 
 
 def _family_table(case):

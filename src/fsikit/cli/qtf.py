@@ -182,7 +182,8 @@ def _fe(args, ctx: Context) -> dict:
     case = _case(args)
     res = fe_result(case, args.across, args.modes, keep=ctx.out is not None)
     fine = res.pop("fine", None)
-    ctx.log(f"QEPAS mode (FE, plane stress): {res['qepas']['f_hz']:.3f} Hz; k_fe = {res['k_fe']:.5g} Pa")
+    kf = "none (no spring reaches it)" if res["k_fe"] is None else f"{res['k_fe']:.5g} Pa"
+    ctx.log(f"QEPAS mode (FE, plane stress): {res['qepas']['f_hz']:.3f} Hz; k_fe = {kf}")
     ctx.log(f"mesh: {res['mesh']['dofs']} dofs, change from the coarser mesh {res['mesh']['converged_change']:.2g}")
     for i, m in enumerate(res["modes"], start=1):
         ctx.log(f"  #{i:2d} {m['family']:13s} f = {m['f_hz']:.2f} Hz  u_x energy {m['ux_fraction']:.2f}")

@@ -47,14 +47,26 @@ def qepas_mode(fork: Fork) -> Mode:
         raise InputError(str(exc), field="fluid") from None
 
 
-def _pieces(fork: Fork) -> list[tuple[float, float, float, float]]:
+def _pieces(fork: Fork, case: QtfCase) -> list[tuple[float, float, float, float]]:
     """(start, end, EJ, rho A) of the base and of each prong segment [m, m, N m^2, kg/m]; with the FE
     base (``fork.root``) its part [0, x0] has no beam (and no bending energy on the beam's abscissa)."""
     segs = fork.segments or ()
-    if fork.root is not None:
-        out, a = [(0.0, fork.root.x0, fork.EJ_b, fork.rhoA_b)], fork.root.x0
+    if fork.root is not None:       # the FE base, the prong's root part in it, beams and joint halves
+        from fsikit.qtf.fe_base import ROOT_OFFSET
+
+        def section(w):
+            return (fork.EJ_p * (w / b) ** 3, fork.rhoA_p * w / b)
+
+        b = case.geometry.prong_width
+        out = [(0.0, fork.L_b, fork.EJ_b, fork.rhoA_b), (fork.L_b, fork.root.x0, fork.EJ_p, fork.rhoA_p)]
+        a = fork.root.x0
         for g in segs:
-            out.append((a, a + g.length, g.EJ, g.rhoA))
+            if hasattr(g, "EJ"):
+                out.append((a, a + g.length, g.EJ, g.rhoA))
+            else:                   # an FE joint: its two widths
+                w1, w2 = g.widths
+                c1 = ROOT_OFFSET * w1
+                out += [(a, a + c1) + section(w1), (a + c1, a + g.length) + section(w2)]
             a += g.length
         return out
     out = [(0.0, fork.L_b, fork.EJ_b, fork.rhoA_b)]
@@ -67,8 +79,16 @@ def _pieces(fork: Fork) -> list[tuple[float, float, float, float]]:
     return out
 
 
+def _widths(case: QtfCase, fork: Fork) -> list[float]:
+    """Widths [m] of the FE-base model's pieces (:func:`_pieces`), from EJ = E h w^3 / 12."""
+    m, h = case.material, case.geometry.thickness
+    return [(12 * EJ / (m.youngs_modulus * h)) ** (1 / 3) for _, _, EJ, _ in _pieces(fork, case)]
+
+
 def _mode_grid(fork: Fork, mode: Mode, n: int = 4001) -> tuple[np.ndarray, np.ndarray]:
-    x = np.linspace(0.0, fork.L, n)
+    """Abscissae and the mode's deflection; the FE-base model from x0 on (below it the FE part moves
+    with the interface section: no beam, no curvature)."""
+    x = np.linspace(0.0 if fork.root is None else fork.root.x0, fork.L, n)
     return x, shape(fork, mode.family, mode.s, x).real
 
 
@@ -93,9 +113,12 @@ def thermoelastic_q(case: QtfCase, fork: Fork, mode: Mode) -> float:
     x, w = _mode_grid(fork, mode)
     curv = np.gradient(np.gradient(w, x), x)
     g, m = case.geometry, case.material
+    pieces = _pieces(fork, case)
     widths = [g.base_width / 2] + [wd for _, wd in g.segments()]
+    if fork.root is not None:
+        widths = _widths(case, fork)
     num = den = 0.0
-    for (a, b, EJ, _), wd in zip(_pieces(fork), widths):
+    for (a, b, EJ, _), wd in zip(pieces, widths):
         sel = (x >= a) & (x <= b)
         U = EJ * np.trapezoid(curv[sel] ** 2, x[sel])
         num += U * float(lifshitz_roukes(wd, 2 * np.pi * mode.f_hz, m.youngs_modulus, m.density,
@@ -121,9 +144,11 @@ def acoustic_q(case: QtfCase, fork: Fork, mode: Mode) -> float:
     om = 2 * np.pi * mode.f_hz
     k = om / c
     widths = [g.base_width / 2] + [wd for _, wd in g.segments()]
+    if fork.root is not None:
+        widths = _widths(case, fork)
     F = 0.0
     E = 0.0
-    for i, ((a, b, _, rhoA), wd) in enumerate(zip(_pieces(fork), widths)):
+    for i, ((a, b, _, rhoA), wd) in enumerate(zip(_pieces(fork, case), widths)):
         sel = (x >= a) & (x <= b)
         E += 2 * om ** 2 * rhoA * np.trapezoid(u[sel] ** 2, x[sel]) / 2     # both beams, peak kinetic
         if i:                                                              # prongs only

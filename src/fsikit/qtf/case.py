@@ -277,9 +277,15 @@ def coupling_stiffness(case: QtfCase) -> float:
     if k == "physical":
         return physical_stiffness(case)
     if k == "fe":
+        from fsikit.errors import InputError
         from fsikit.qtf.fe import fe_result
 
-        return fe_result(case)["k_fe"]
+        res = fe_result(case)
+        if res["k_fe"] is None:
+            raise InputError(f"no coupling spring puts the Euler-Bernoulli model's QEPAS mode at the FE "
+                             f"{res['qepas']['f_hz']:.1f} Hz; use beam.theory = \"auto\" (the FE base)",
+                             field="coupling.stiffness")
+        return res["k_fe"]
     return float(k)
 
 

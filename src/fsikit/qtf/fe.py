@@ -286,7 +286,7 @@ def fe_result(case: QtfCase, across: int = 2, n_modes: int = 12, cache: bool = T
     if not np.all(np.abs(fine["parity"]) > 0.5):
         raise InputError("the FE mesh is not mirror-symmetric: mode families unknown", field="geometry")
     out = {"modes": _modes_list(fine), "qepas": {"f_hz": float(ff), "index": _qepas_index(fine)},
-           "k_fe": k_fe(case, float(ff)),
+           "k_fe": _k_fe_or_none(case, float(ff)),
            "mesh": {"dofs": fine["dofs"], "dofs_coarse": coarse["dofs"], "converged_change": float(abs(ff - fc) / ff),
                     "element_size_m": feature_size(case) / (2 * across), "elements_across": 2 * across}}
     if cache:
@@ -298,6 +298,15 @@ def fe_result(case: QtfCase, across: int = 2, n_modes: int = 12, cache: bool = T
             pass                                     # a read-only cache only costs time
     out |= {"cached": False, "time_s": time.perf_counter() - t0}
     return out | ({"fine": fine} if keep else {})
+
+
+def _k_fe_or_none(case: QtfCase, f_target: float) -> float | None:
+    """k_fe, or None when no coupling spring brings the Euler-Bernoulli model there (the FE-base model
+    of ``coupling.stiffness = "fe"`` needs none; ``beam.theory = "euler-bernoulli"`` then fails)."""
+    try:
+        return k_fe(case, f_target)
+    except InputError:
+        return None
 
 
 def k_fe(case: QtfCase, f_target: float) -> float:

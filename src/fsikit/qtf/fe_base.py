@@ -255,6 +255,8 @@ class ProngJoint:
     Mf: tuple
     gamma: object | None = None
     gamma_symmetric: object | None = None
+    #: (w_1, w_2) [m]: the widths below and above the step (the step at ROOT_OFFSET w_1 from the start)
+    widths: tuple = ()
     timoshenko = True            # handled by the general stepped solver
 
     def family_gamma(self, family: str):
@@ -374,5 +376,6 @@ def joints(case, gammas: list, across: int = 2) -> dict:
         anti = _pair(a1, a2)
         sym = None if s1 is a1 and s2 is a2 else _pair(s1, s2)
         out[i] = ProngJoint(length=data["length"], K=tuple(map(tuple, data["K"])), M=tuple(map(tuple, data["M"])),
-                            Mf=tuple(tuple(map(tuple, m)) for m in data["Mf"]), gamma=anti, gamma_symmetric=sym)
+                            Mf=tuple(tuple(map(tuple, m)) for m in data["Mf"]), gamma=anti, gamma_symmetric=sym,
+                            widths=(w1, w2))
     return out

@@ -236,11 +236,20 @@ def shape(fork: Fork, family: Family, s: complex, x: ArrayLike) -> np.ndarray:
     """Deflection w(x) of the unforced family at s, normalised w(L) = 1 (cf. model.shape)."""
     s = np.asarray(s, complex)
     x0 = _x0(fork)
-    x = _clip(fork, x)
+    xr, x = x, _clip(fork, x)
     pcs, Y = _chain(fork, family, s), _start(fork, family, s)
     A = _A(pcs, fork, Y)
     row = A[0] if np.abs(A[0]).sum() >= np.abs(A[1]).sum() else A[1]
     mv = np.array([-row[1], row[0]])
     w = _cols(span(pcs, x0, x), Y)[..., 0, :] @ mv
     wL = _cols(span(pcs, x0, fork.L), Y)[0, :] @ mv
+    xr = np.asarray(xr, dtype=float)
+    for a, b in _joint_spans(fork):     # inside an FE joint: cubic Hermite of (w, psi) at its two sections
+        inside = (xr > a) & (xr < b)
+        if inside.any():
+            (wa, pa), (wb, pb) = (_cols(span(pcs, x0, e), Y)[:2, :] @ mv for e in (a, b))
+            t, h = (xr[inside] - a) / (b - a), b - a
+            w = np.array(w, dtype=complex)
+            w[inside] = ((2 * t ** 3 - 3 * t ** 2 + 1) * wa + (t ** 3 - 2 * t ** 2 + t) * h * pa
+                         + (3 * t ** 2 - 2 * t ** 3) * wb + (t ** 3 - t ** 2) * h * pb)
     return w / wL
