@@ -39,8 +39,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fsikit.errors import InputError
-
 __all__ = ["ROOT_OFFSET", "N_BASE_MODES", "FeBase", "ProngJoint", "substructure", "start_columns",
            "characteristic", "shear_coefficient", "joints"]
 
@@ -202,30 +200,30 @@ def _reduce(case, across: int) -> dict:
     return {"families": out, "x0": yc, "dofs": int(basis.N)}
 
 
-def substructure(case, across: int = 2) -> FeBase:
-    """The FE base of a case (cached under ``$FSIKIT_CACHE/qtf_fe``, keyed like the FE modes)."""
+def _cached(case, tag: str, across: int, compute) -> dict:
+    """``compute()`` cached as JSON under ``$FSIKIT_CACHE/qtf_fe``, keyed by ``tag`` and the FE mesh key."""
     from fsikit.io.atomic import write_json
     from fsikit.qtf.fe import _key, cache_dir
 
-    g = case.geometry
-    first = g.segments()[0][0]
-    if first <= ROOT_OFFSET * g.prong_width:
-        raise InputError(f"the first prong segment ({first:g} m) must be longer than {ROOT_OFFSET:g} x its width "
-                         "for the FE base (beam.theory)", field="geometry.sections")
-    key = hashlib.sha256(f"base{CACHE_VERSION}-{ROOT_OFFSET}-{N_BASE_MODES}-{_key(case, 2 * across, 0)}".encode())
-    path = cache_dir() / f"base_{key.hexdigest()[:32]}.json"
-    data = None
+    key = hashlib.sha256(f"{tag}-{_key(case, 2 * across, 0)}".encode()).hexdigest()[:32]
+    path = cache_dir() / f"{tag.split('-')[0]}_{key}.json"
     if path.exists():
         try:
-            data = json.loads(path.read_text())
+            return json.loads(path.read_text())
         except (OSError, ValueError):
-            data = None
-    if data is None:
-        data = _reduce(case, 2 * across)
-        try:
-            write_json(path, data)
-        except OSError:
-            pass
+            pass                                     # unreadable entry: recompute
+    data = compute()
+    try:
+        write_json(path, data)
+    except OSError:
+        pass                                         # a read-only cache only costs time
+    return data
+
+
+def substructure(case, across: int = 2) -> FeBase:
+    """The FE base of a case (cached under ``$FSIKIT_CACHE/qtf_fe``, keyed like the FE modes)."""
+    g = case.geometry
+    data = _cached(case, f"base{CACHE_VERSION}-{ROOT_OFFSET}-{N_BASE_MODES}", across, lambda: _reduce(case, 2 * across))
     E, rho, h = case.material.youngs_modulus, case.material.density, g.thickness
     segs = g.segments()
     axial = [(d, E * h * w, rho * h * w) for d, w in segs]
@@ -349,29 +347,14 @@ def _pair(f1, f2):
 def joints(case, gammas: list, across: int = 2) -> dict:
     """``{i: ProngJoint}`` for every width step between segments i and i + 1 (cached like the base);
     ``gammas`` the segments' ``(Gamma_sym, Gamma_anti)`` (None, None in vacuum)."""
-    from fsikit.io.atomic import write_json
-    from fsikit.qtf.fe import _key, cache_dir
-
     segs = case.geometry.segments()
     out = {}
     for i in range(len(segs) - 1):
         (_, w1), (_, w2) = segs[i], segs[i + 1]
         if abs(w2 - w1) <= 1e-9 * w1:
             continue
-        key = hashlib.sha256(f"joint{CACHE_VERSION}-{ROOT_OFFSET}-{w1!r}-{w2!r}-{_key(case, 2 * across, 0)}".encode())
-        path = cache_dir() / f"joint_{key.hexdigest()[:32]}.json"
-        data = None
-        if path.exists():
-            try:
-                data = json.loads(path.read_text())
-            except (OSError, ValueError):
-                data = None
-        if data is None:
-            data = _joint_matrices(case, w1, w2, 2 * across)
-            try:
-                write_json(path, data)
-            except OSError:
-                pass
+        data = _cached(case, f"joint{CACHE_VERSION}-{ROOT_OFFSET}-{w1!r}-{w2!r}", across,
+                       lambda w1=w1, w2=w2: _joint_matrices(case, w1, w2, 2 * across))
         (s1, a1), (s2, a2) = gammas[i], gammas[i + 1]
         anti = _pair(a1, a2)
         sym = None if s1 is a1 and s2 is a2 else _pair(s1, s2)
