@@ -27,8 +27,12 @@ s. Deflections at abscissae x < x_0 = L_b + ROOT_OFFSET b (inside the FE part) a
 the interface, ``w(x_0)``, and loads there act at x_0 (reciprocal, so G_ij(x, xi) = G_ji(xi, x)).
 No fluid load acts on the FE part.
 
-Verified against the whole-fork FE (S15, first four modes of each family including the
-prongs' axial mode, which this model has): within 0.05 % (tests/qtf/test_qtf_fe.py).
+Width steps of the prong (a T-head, a groove) get an FE piece too (:class:`ProngJoint`, Guyan
+reduction of the bending coordinates of its two rigid sections, fluid load on both widths), a
+transfer matrix in the chain; the characteristic function is multiplied by ``det D_12(s)^2``.
+
+Verified against the whole-fork FE (first four modes of each family including the prongs' axial
+mode, which this model has): S15 within 0.05 %, the T-head within 0.5 % (tests/qtf/test_qtf_fe.py).
 """
 
 from __future__ import annotations
