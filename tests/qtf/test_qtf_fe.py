@@ -245,6 +245,13 @@ def test_fe_bad_input(capsys, case_path):
         assert main(["qtf", "fe", str(case_path), "--set", over]) == 2
         err = capsys.readouterr().err
         assert len(err.strip().splitlines()) == 1 and field in err
+    # the FE-base model: a numeric k it would ignore; a head shorter than the FE joint reaching into it
+    for over, field in ((["beam.theory=timoshenko-fe-base"], "beam.theory"),
+                        (["coupling.stiffness=fe", "geometry.sections=[{length=8.4e-3,width=2e-3},"
+                          "{length=1e-3,width=2.8e-3}]"], "geometry.sections")):
+        assert main(["qtf", "modes", str(case_path), "--json"] + [a for o in over for a in ("--set", o)]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and field in err
 
 
 def test_fe_json_coarse(capsys, case_path, tmp_path, monkeypatch):

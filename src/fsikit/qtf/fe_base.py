@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["ROOT_OFFSET", "N_BASE_MODES", "FeBase", "ProngJoint", "substructure", "start_columns",
-           "characteristic", "shear_coefficient", "joints"]
+           "characteristic", "shear_coefficient", "joints", "steps"]
 
 CACHE_VERSION = 1
 #: the FE part reaches this many root widths into each prong (the rigid interface section)
@@ -341,6 +341,12 @@ def _joint_matrices(case, w1: float, w2: float, across: int) -> dict:
     return {k: np.asarray(v).tolist() for k, v in red.items()} | {"length": c1 + c2}
 
 
+def steps(case) -> list[int]:
+    """Indices i of the width steps between prong segments i and i + 1 (each gets an FE joint)."""
+    segs = case.geometry.segments()
+    return [i for i in range(len(segs) - 1) if abs(segs[i + 1][1] - segs[i][1]) > 1e-9 * segs[i][1]]
+
+
 def _pair(f1, f2):
     """s -> (..., 2): the hydrodynamic functions of the joint's two widths (None in vacuum)."""
     if f1 is None:
@@ -353,10 +359,8 @@ def joints(case, gammas: list, across: int = 2) -> dict:
     ``gammas`` the segments' ``(Gamma_sym, Gamma_anti)`` (None, None in vacuum)."""
     segs = case.geometry.segments()
     out = {}
-    for i in range(len(segs) - 1):
+    for i in steps(case):
         (_, w1), (_, w2) = segs[i], segs[i + 1]
-        if abs(w2 - w1) <= 1e-9 * w1:
-            continue
         data = _cached(case, f"joint{CACHE_VERSION}-{ROOT_OFFSET}-{w1!r}-{w2!r}", across,
                        lambda w1=w1, w2=w2: _joint_matrices(case, w1, w2, 2 * across))
         (s1, a1), (s2, a2) = gammas[i], gammas[i + 1]

@@ -171,21 +171,23 @@ def _fe_base_fork(case: QtfCase, vacuum: bool) -> Fork:
     ``ROOT_OFFSET`` widths off the segments it reaches into."""
     from fsikit.errors import InputError
     from fsikit.qtf.fe import material_matrix
-    from fsikit.qtf.fe_base import ROOT_OFFSET, joints, shear_coefficient, substructure
+    from fsikit.qtf.fe_base import ROOT_OFFSET, joints, shear_coefficient, steps, substructure
 
     g, m = case.geometry, case.material
     h, E, rho = g.thickness, m.youngs_modulus, m.density
     Q, _ = material_matrix(case)
     kG = shear_coefficient(m.poisson_ratio) * float(Q[2, 2])
-    fl = [(None, None)] * len(g.segments()) if vacuum else segment_gammas(case)
-    jts = joints(case, fl)
-    chain = []
-    for i, ((d, w), (sym, anti)) in enumerate(zip(g.segments(), fl)):
-        cut = ROOT_OFFSET * w * ((i == 0 or (i - 1) in jts) + (i in jts))
+    st = steps(case)
+    cuts = [ROOT_OFFSET * w * ((i == 0 or (i - 1) in st) + (i in st)) for i, (_, w) in enumerate(g.segments())]
+    for i, ((d, _), cut) in enumerate(zip(g.segments(), cuts)):
         if d <= cut:
             raise InputError(f"segment {i} ({d:g} m) is not longer than the FE pieces at its ends ({cut:g} m: "
                              f"{ROOT_OFFSET:g} x its width each); use beam.theory = \"euler-bernoulli\"",
                              field="geometry.sections")
+    fl = [(None, None)] * len(g.segments()) if vacuum else segment_gammas(case)
+    jts = joints(case, fl)
+    chain = []
+    for i, ((d, w), (sym, anti), cut) in enumerate(zip(g.segments(), fl, cuts)):
         chain.append(ProngSegment(length=d - cut, EJ=E * h * w ** 3 / 12, rhoA=rho * h * w,
                                   gamma=None if vacuum else anti, gamma_symmetric=None if sym is anti else sym,
                                   kGA=kG * h * w, rhoI=rho * h * w ** 3 / 12))
