@@ -46,7 +46,7 @@ import numpy as np
 __all__ = ["ROOT_OFFSET", "N_BASE_MODES", "FeBase", "ProngJoint", "substructure", "start_columns",
            "characteristic", "shear_coefficient", "joints", "steps"]
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 #: the FE part reaches this many root widths into each prong (the rigid interface section)
 ROOT_OFFSET = 0.5
 #: fixed-interface modes of the base kept (S15: the lowest at 427 kHz, 28x the QEPAS mode)
@@ -75,9 +75,15 @@ class FeBase:
 
 
 def _axial(fb: FeBase, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(T[1, 0], T[1, 1]) of the prongs' axial transfer (u, N) root -> tip (entire in s)."""
+    """(T[1, 0], T[1, 1]) of the prongs' axial transfer (u, N) root -> tip: bars (entire in s) and the
+    joints' axial transfer (:meth:`ProngJoint.axial_transfer`)."""
     T = None
-    for d, EA, rhoA in fb.axial:
+    for piece in fb.axial:
+        if isinstance(piece, ProngJoint):
+            Tj = piece.axial_transfer(s)
+            T = Tj if T is None else Tj @ T
+            continue
+        d, EA, rhoA = piece
         g2 = s * s * rhoA / EA
         z2 = g2 * d * d
         ch = np.cosh(np.sqrt(z2 + 0j))
@@ -130,7 +136,11 @@ def characteristic(fb: FeBase, family: str, T: np.ndarray, s) -> np.ndarray:
     A[..., 5, 5] -= 1.0 / k
     A[..., 6:, 0:3] = s2[..., None, None] * C.T / w2[:, None]
     A[..., np.arange(6, 6 + n), np.arange(6, 6 + n)] = 1.0 + s2[..., None] / w2
-    return np.linalg.det(A)
+    det = np.linalg.det(A)
+    for piece in fb.axial:                   # row 2 carries 1/D12 of each joint's axial transfer
+        if isinstance(piece, ProngJoint):
+            det = det * piece.axial_stiffness(s)[..., 0, 1] / np.abs(np.asarray(piece.Ka)[0, 1])
+    return det
 
 
 def _base_mesh(case, across: int):
@@ -259,6 +269,9 @@ class ProngJoint:
     gamma_symmetric: object | None = None
     #: (w_1, w_2) [m]: the widths below and above the step (the step at ROOT_OFFSET w_1 from the start)
     widths: tuple = ()
+    #: axial (u_1, u_2) Guyan stiffness [N/m] and mass [kg] of the piece
+    Ka: tuple = ((0.0, 0.0), (0.0, 0.0))
+    Ma: tuple = ((0.0, 0.0), (0.0, 0.0))
     timoshenko = True            # handled by the general stepped solver
 
     def family_gamma(self, family: str):
@@ -296,9 +309,23 @@ class ProngJoint:
         return T
 
     def pole_factor(self, family: str, s) -> np.ndarray:
-        """det D_12(s): the characteristic function times its square is entire."""
+        """det D_12(s) (bending) times the axial D_12(s): the characteristic function times the bending
+        factor squared and the axial one is entire."""
         D12 = self.dynamic_stiffness(family, s)[..., :2, 2:]
         return D12[..., 0, 0] * D12[..., 1, 1] - D12[..., 0, 1] * D12[..., 1, 0]
+
+    def axial_stiffness(self, s) -> np.ndarray:
+        """Axial D(s) = Ka + s^2 Ma (..., 2, 2) over (u_1, u_2) [N/m] (no fluid load along the prong)."""
+        s2 = (np.asarray(s, dtype=complex) ** 2)[..., None, None]
+        return np.asarray(self.Ka) + s2 * np.asarray(self.Ma)
+
+    def axial_transfer(self, s) -> np.ndarray:
+        """Transfer (..., 2, 2) of ``(u, N)``: the joint receives ``-N_1`` below, ``N_2`` above, so
+        ``T = [[-D11/D12, -1/D12], [D21 - D22 D11/D12, -D22/D12]]``."""
+        D = self.axial_stiffness(s)
+        d11, d12, d21, d22 = D[..., 0, 0], D[..., 0, 1], D[..., 1, 0], D[..., 1, 1]
+        return np.stack([np.stack([-d11 / d12, -1.0 / d12], -1),
+                         np.stack([d21 - d22 * d11 / d12, -d22 / d12], -1)], -2)
 
 
 def _joint_matrices(case, w1: float, w2: float, across: int) -> dict:
@@ -338,6 +365,8 @@ def _joint_matrices(case, w1: float, w2: float, across: int) -> dict:
     bend = [0, 1, 3, 4]
     red = {n: (Psi.T @ (A @ Psi))[np.ix_(bend, bend)] for n, A in (("K", K), ("M", M))}
     red["Mf"] = [(Psi.T @ (fluid(r) @ Psi))[np.ix_(bend, bend)] for r in (0, 1)]
+    for n, A in (("Ka", K), ("Ma", M)):
+        red[n] = (Psi.T @ (A @ Psi))[np.ix_([2, 5], [2, 5])]
     return {k: np.asarray(v).tolist() for k, v in red.items()} | {"length": c1 + c2}
 
 
@@ -368,5 +397,5 @@ def joints(case, gammas: list, across: int = 2) -> dict:
         sym = None if s1 is a1 and s2 is a2 else _pair(s1, s2)
         out[i] = ProngJoint(length=data["length"], K=tuple(map(tuple, data["K"])), M=tuple(map(tuple, data["M"])),
                             Mf=tuple(tuple(map(tuple, m)) for m in data["Mf"]), gamma=anti, gamma_symmetric=sym,
-                            widths=(w1, w2))
+                            widths=(w1, w2), Ka=tuple(map(tuple, data["Ka"])), Ma=tuple(map(tuple, data["Ma"])))
     return out

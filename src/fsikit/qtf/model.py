@@ -186,17 +186,20 @@ def _fe_base_fork(case: QtfCase, vacuum: bool) -> Fork:
                              field="geometry.sections")
     fl = [(None, None)] * len(g.segments()) if vacuum else segment_gammas(case)
     jts = joints(case, fl)
-    chain = []
+    chain, axial = [], []             # bending chain and the axial bars (both through the joints)
     for i, ((d, w), (sym, anti), cut) in enumerate(zip(g.segments(), fl, cuts)):
         chain.append(ProngSegment(length=d - cut, EJ=E * h * w ** 3 / 12, rhoA=rho * h * w,
                                   gamma=None if vacuum else anti, gamma_symmetric=None if sym is anti else sym,
                                   kGA=kG * h * w, rhoI=rho * h * w ** 3 / 12))
+        axial.append((d - cut, E * h * w, rho * h * w))
         if i in jts:
             chain.append(jts[i])
+            axial.append(jts[i])
     Bh, b = g.base_width / 2, g.prong_width
     return Fork(L_b=g.base_length, L_p=g.prong_length, EJ_b=E * h * Bh ** 3 / 12, EJ_p=E * h * b ** 3 / 12,
                 rhoA_b=rho * h * Bh, rhoA_p=rho * h * b, k=0.0, gamma=chain[0].gamma,
-                gamma_symmetric=chain[0].gamma_symmetric, segments=tuple(chain), root=substructure(case))
+                gamma_symmetric=chain[0].gamma_symmetric, segments=tuple(chain),
+                root=replace(substructure(case), axial=tuple(axial)))
 
 
 def fluid_fields(case: QtfCase) -> dict:
