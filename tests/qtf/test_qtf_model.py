@@ -96,7 +96,9 @@ def test_symmetry_g22_g11(s15):
        k=st.floats(1e8, 1e10), alpha=st.floats(0.0, 1e-4))
 def test_reciprocity_reference(x, xi, f, k, alpha):
     """Maxwell-Betti: G_ij(x, xi) = G_ji(xi, x), checked on the reference solver (the fast solver
-    builds it in). With G_12 = G_21 this is G_11(x, xi) = G_11(xi, x), G_21(x, xi) = G_21(xi, x)."""
+    builds it in). With G_12 = G_21 this is G_11(x, xi) = G_11(xi, x), G_21(x, xi) = G_21(xi, x).
+    Bound 1e-8 of |G_11(L, L)|, the reference's own accuracy (docs/qtf.md): hypothesis found 3.2e-9 at
+    x = 7.8 mm, xi = 11.9 mm, 87.9 kHz, k = 5.5e9, alpha = 4.7e-5 (the same on main; was bound 1e-9)."""
     from tests.qtf.conftest import CASE
 
     fork = Fork.from_case(load_qtf_case(CASE, [f"coupling.stiffness={k}", f"fluid.alpha={alpha}"]))
@@ -104,8 +106,8 @@ def test_reciprocity_reference(x, xi, f, k, alpha):
     a11, a21 = reference_greens(fork, [x], [xi], w)
     b11, b21 = reference_greens(fork, [xi], [x], w)
     scale = max(np.abs(reference_greens(fork, [fork.L], [fork.L], w)[0]).max(), 1e-300)
-    assert abs(a11 - b11).max() <= 1e-9 * scale
-    assert abs(a21 - b21).max() <= 1e-9 * scale
+    assert abs(a11 - b11).max() <= 1e-8 * scale
+    assert abs(a21 - b21).max() <= 1e-8 * scale
 
 
 def test_krylov_series_and_closed_form_join():
