@@ -270,7 +270,8 @@ def fe_result(case: QtfCase, across: int = 2, n_modes: int = 12, cache: bool = T
     """FE modes on two meshes (``across`` and ``2 across``), the QEPAS mode, ``k_fe`` and the mesh record.
 
     Returns ``modes`` (finer mesh: ``f_hz``, ``family``, ``parity``, ``ux_fraction``), ``qepas``
-    (``f_hz``, ``index``), ``k_fe`` [Pa] (None when no spring brings the Euler-Bernoulli model there), ``mesh`` (``dofs``, ``dofs_coarse``, ``converged_change``,
+    (``f_hz``, ``index``), ``k_fe`` [Pa] (None when no spring brings the Euler-Bernoulli model there),
+    ``mesh`` (``dofs``, ``dofs_coarse``, ``converged_change``,
     ``element_size_m``), ``cached``, ``time_s``; with ``keep`` also ``fine`` (the raw solution, for
     figures; never cached)."""
     t0 = time.perf_counter()
