@@ -10,6 +10,11 @@ of a first coarse pass:
   finite-record limit of that mode's damping is 25 %); a shorter one is refused naming the mode.
 * **window** ``exp:P`` with ``beta = WINDOW_FRACTION sigma_min`` (25 %): the damping the window
   adds is a quarter of the smallest decay identified (and is removed exactly afterwards).
+* **ladder** (modes with very different decay rates): the coarse pass is a ladder of lags ``N/16,
+  N/32, ..., 64`` (:func:`coarse_ladder`, exp:0.01): at lags long enough for a slow mode the half
+  spectra of a fast-decaying one are noise, so each mode shows where the lags suit it. The
+  detection reports a mode from the rule's pass when its own lags ``4 fs / sigma`` are within 2x
+  of that pass's, otherwise from the ladder pass nearest to them (:func:`merge_passes`).
 * **orders** grow through :data:`ORDER_STEPS` until two consecutive maxima select the same
   modes (same count, frequencies within the stabilisation tolerance).
 * **block rows** (SSI) ``i = max(ceil((2 n_max + 2) / r), ceil(fs / f_min))`` with ``r`` the
@@ -29,12 +34,16 @@ from fsikit.errors import InputError
 from fsikit.oma.spectra import LagWindow
 
 __all__ = ["Settings", "LAG_DECAYS", "WINDOW_FRACTION", "ORDER_STEPS", "coarse_lags", "lags_for", "window_for",
-           "rows_for", "orders_agree"]
+           "rows_for", "orders_agree",
+           "coarse_ladder", "distinct_poles", "merge_passes"]
 
 LAG_DECAYS = 4.0          # lags span 4 decay times of the slowest mode
 WINDOW_FRACTION = 0.25    # the exponential window adds 25 % of the smallest decay rate
 RECORD_LAGS = 4           # the record holds at least 4 x the lags
 ORDER_STEPS = (8, 16, 24, 32, 48, 64, 96, 128)
+KEEP_FIRST = 2.0          # the rule's pass reports the modes whose own lags are within 2x of its lags
+MAX_MISFIT = 8.0          # no pass reports a mode whose own lags are more than 8x away from its lags
+MIN_LAGS = 64
 
 
 @dataclass(frozen=True)
@@ -48,10 +57,12 @@ class Settings:
     block_rows: int | None
     beta: float
     chosen: dict = field(default_factory=dict)      # setting -> rule text, for the automatic ones
+    passes: tuple = ()    # further detection passes of faster-decaying modes: (lags, LagWindow, max_order)
 
     def as_dict(self) -> dict:
         return {"band": list(self.band), "lags": self.lags, "window": str(self.window),
                 "max_order": self.max_order, "block_rows": self.block_rows, "window_decay_rate": self.beta,
+                "passes": [{"lags": L, "window": str(w), "max_order": n} for L, w, n in self.passes],
                 "automatic": dict(self.chosen)}
 
 
@@ -60,11 +71,63 @@ def coarse_lags(n: int) -> int:
     return int(min(131072, max(256, 2 ** int(math.floor(math.log2(max(n // 16, 2)))))))
 
 
+def coarse_ladder(n: int, fs: float, band: tuple[float, float], min_lines: int = 18) -> list[int]:
+    """Lags of the coarse passes: :func:`coarse_lags` halved down to :data:`MIN_LAGS`, while the band holds
+    ``min_lines`` lines of the grid ``fs / L`` (enough for order 8)."""
+    L, out = coarse_lags(n), []
+    while L >= MIN_LAGS and (band[1] - band[0]) * L / fs >= min_lines:
+        out.append(L)
+        L //= 2
+    return out or [coarse_lags(n)]
+
+
+def _own_lags(lam: np.ndarray, fs: float) -> np.ndarray:
+    return LAG_DECAYS * fs / np.maximum(-np.asarray(lam, dtype=complex).real, 1e-300)
+
+
+def distinct_poles(passes: list[np.ndarray]) -> np.ndarray:
+    """Poles [rad/s] of several passes (in order of preference) without repeats: a pole within one decay
+    rate ``|lambda_a - lambda_b| < max(sigma_a, sigma_b)`` of a kept one is the same mode."""
+    kept: list[complex] = []
+    for lam in passes:
+        for p in np.atleast_1d(lam):
+            if p.real < 0 and all(abs(p - q) >= max(-p.real, -q.real) for q in kept):
+                kept.append(complex(p))
+    return np.array(kept, dtype=complex)
+
+
+def merge_passes(lags: list[int], sels: list[list], fs: float) -> list:
+    """One selection from detection passes with lags ``lags`` (their selected poles ``sels``: ``Pole`` with
+    ``lam_c``), the first being the pass of the automatic rule.
+
+    A pole's *misfit* is the ratio of its own lags ``4 fs / sigma`` to its pass's lags (>= 1). Poles of
+    different passes within one decay rate of each other (``|lambda_a - lambda_b| < max(sigma_a, sigma_b)``)
+    are the same mode, reported by the first pass if its misfit is at most :data:`KEEP_FIRST` and otherwise by
+    the pass with the smallest misfit; a pole whose misfit exceeds :data:`MAX_MISFIT` is not reported (a
+    pass sees its modes well only when its lags suit their decay). A single pass is returned as it is.
+    """
+    if len(sels) == 1:
+        return list(sels[0])
+    logL = np.log(np.asarray(lags, dtype=float))
+    cand = []
+    for g, sel in enumerate(sels):
+        for p in sel:
+            d = float(abs(np.log(_own_lags(p.lam_c, fs)) - logL[g]))
+            if d <= math.log(MAX_MISFIT):
+                cand.append((-1.0 if g == 0 and d <= math.log(KEEP_FIRST) else d, p))
+    cand.sort(key=lambda c: c[0])
+    kept: list = []
+    for _, p in cand:
+        if all(abs(p.lam_c - q.lam_c) >= max(-p.lam_c.real, -q.lam_c.real) for q in kept):
+            kept.append(p)
+    return sorted(kept, key=lambda p: p.f_hz)
+
+
 def lags_for(sig: np.ndarray, f_hz: np.ndarray, fs: float, n: int) -> int:
     """Lags ``4 fs / sigma_min`` for decay rates ``sig`` [1/s] of modes at ``f_hz``; refuses a short record."""
     i = int(np.argmin(sig))
     L = int(sfft.next_fast_len(int(math.ceil(LAG_DECAYS * fs / sig[i]))))
-    L = max(L, 64)
+    L = max(L, MIN_LAGS)
     if RECORD_LAGS * L > n:
         need = RECORD_LAGS * L / fs
         raise InputError(f"the record ({n / fs:.4g} s) is too short for the mode at {f_hz[i]:.4g} Hz "

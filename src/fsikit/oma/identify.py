@@ -227,7 +227,7 @@ def _ssi_select(R, fs, band, rows, opts: Options, nmax: int):
 
 def _auto_orders(run, opts: Options, cap: int):
     """Grow the maximum order until two consecutive ones select the same modes: ``(n, stab, sel)``."""
-    steps = [n for n in auto.ORDER_STEPS if n <= cap] or [cap]
+    steps = [n for n in auto.ORDER_STEPS if n < cap] + [min(cap, auto.ORDER_STEPS[-1])]
     prev = None
     for n in steps:
         stab, sel = run(n)
@@ -271,41 +271,71 @@ def _detect(y, fs, opts: Options, band, lags, window, nmax_opt, f_min, refs):
     return sp, stab, sel, n, None
 
 
+def _pass(R, fs, band, lags, window, opts: Options, nmax_opt):
+    """One PolyMAX pass on the first ``lags`` correlations ``R``: ``(max_order, selection)``."""
+    f, H = spectra.half_spectra(R[:lags], fs, window, band)
+    beta = spectra.window_decay_rate(window, lags, fs)
+    cap = max(1, min(128, f.size // 2 - 1))
+    if nmax_opt == "auto":
+        n, _, sel = _auto_orders(lambda k: _polymax_select(f, H, band, beta, opts, k), opts, cap)
+        return n, sel
+    n = min(int(nmax_opt), cap)
+    return n, _polymax_select(f, H, band, beta, opts, n)[1]
+
+
+def _ladder(y, fs, opts: Options, band, refs, passes):
+    """The selections of the ladder passes ``passes`` ((lags, window, max_order), longest lags first)."""
+    R = spectra.correlations(y, passes[0][0], refs, unbiased=opts.unbiased, check=False, workers=opts.workers)
+    return [_pass(R, fs, band, L, win, opts, k)[1] for L, win, k in passes]
+
+
+def _coarse(y, fs, opts: Options, band, refs):
+    """Coarse ladder (:func:`fsikit.oma.auto.coarse_ladder`, exp:0.01, orders up to 32): its passes, their
+    selections and the distinct corrected poles found (a shorter pass's only within 8x of their own lags)."""
+    nmax0 = opts.max_order if isinstance(opts.max_order, int) else 32
+    passes = [(L, spectra.LagWindow("exp", 0.01), nmax0) for L in auto.coarse_ladder(y.shape[1], fs, band)]
+    sels = _ladder(y, fs, opts, band, refs, passes)
+    lam = [np.array([p.lam_c for p in sel if j == 0 or -p.lam_c.real * L * auto.MAX_MISFIT >= auto.LAG_DECAYS * fs],
+                    dtype=complex) for j, ((L, _, _), sel) in enumerate(zip(passes, sels))]
+    lam0 = auto.distinct_poles(lam)
+    if not lam0.size:
+        raise InputError(f"the coarse passes ({passes[-1][0]}-{passes[0][0]} lags, orders up to {nmax0}) found no "
+                         f"mode in the band {band[0]:g}-{band[1]:g} Hz: give --lags and --window", field="lags")
+    return passes, sels, lam0
+
+
 def _settings(y, fs, opts: Options, refs):
-    """Resolve the automatic settings (coarse PolyMAX pass for the decay rates) and detect the modes."""
+    """Resolve the automatic settings (coarse PolyMAX ladder for the decay rates) and detect the modes."""
     n = y.shape[1]
     band = opts.band if opts.band is not None else (0.0, fs / 2)
     chosen = {}
     if opts.band is None:
         chosen["band"] = "0 .. fs/2 (no band given)"
     lags, window, f_min = opts.lags, opts.window, max(band[0], fs / n)
+    passes, sels = (), []
     if lags == "auto" or window == "auto":
-        L0 = auto.coarse_lags(n)
-        w0 = spectra.LagWindow("exp", 0.01)
-        sp0 = spectra.output_spectra(y, fs, L0, w0, band, refs, unbiased=opts.unbiased, check=False,
-                                     workers=opts.workers)
-        nmax0 = opts.max_order if isinstance(opts.max_order, int) else 32
-        nmax0 = min(nmax0, max(1, sp0.f.size // 2 - 1))
-        sel0 = _polymax_select(sp0.f, sp0.half, band, sp0.beta, opts, nmax0)[1]
-        if not sel0:
-            raise InputError(f"the coarse pass ({L0} lags, orders up to {nmax0}) found no mode in the band "
-                             f"{band[0]:g}-{band[1]:g} Hz: give --lags and --window", field="lags")
-        lam0 = np.array([p.lam_c for p in sel0])
+        passes, sels, lam0 = _coarse(y, fs, opts, band, refs)
         sig, f0 = np.abs(lam0.real), polymax.pole_to_modal(lam0)[0]
         f_min = max(f_min, float(f0.min()) / 2)
         if lags == "auto":
             lags = auto.lags_for(sig, f0, fs, n)
             chosen["lags"] = (f"{auto.LAG_DECAYS:g} fs / sigma_min (sigma_min = {sig.min():.4g} 1/s, the mode at "
-                              f"{f0[np.argmin(sig)]:.4g} Hz of a coarse pass with {L0} lags)")
+                              f"{f0[np.argmin(sig)]:.4g} Hz of coarse passes with {passes[-1][0]}-{passes[0][0]} "
+                              f"lags); modes whose own lags 4 fs / sigma are more than {auto.KEEP_FIRST:g}x away come "
+                              f"from the coarse pass nearest to them")
         if window == "auto":
             window = auto.window_for(float(sig.min()), lags, fs)
             chosen["window"] = f"exp window adding {auto.WINDOW_FRACTION:g} sigma_min to every decay rate"
     sp, stab, sel, nmax, rows = _detect(y, fs, opts, band, lags, window, opts.max_order, f_min, refs)
+    if opts.lags == "auto" and opts.estimator != "ssi" and len(passes) > 0:
+        sel = auto.merge_passes([lags] + [L for L, _, _ in passes], [sel] + sels, fs)
+    else:
+        passes = ()
     if opts.max_order == "auto":
         chosen["max_order"] = f"orders grown through {list(auto.ORDER_STEPS)} until the selected modes repeat"
     if rows is not None and opts.block_rows is None:
         chosen["block_rows"] = "max((2 max_order + 2) / refs, fs / f_min)"
-    st = auto.Settings(tuple(band), int(lags), window, int(nmax), rows, sp.beta, chosen)
+    st = auto.Settings(tuple(band), int(lags), window, int(nmax), rows, sp.beta, chosen, tuple(passes))
     return st, sp, stab, sel
 
 
@@ -331,6 +361,9 @@ def _detector_on(w: _Work, yb):
         spb = spectra.output_spectra(yb, w.fs, w.st.lags, w.st.window, w.st.band, refs, unbiased=w.opts.unbiased,
                                      check=False, workers=w.opts.workers)
         sel = _polymax_select(spb.f, spb.half, w.st.band, spb.beta, w.opts, w.st.max_order)[1]
+        if w.st.passes:
+            more = _ladder(yb, w.fs, w.opts, w.st.band, refs, w.st.passes)
+            sel = auto.merge_passes([w.st.lags] + [p[0] for p in w.st.passes], [sel] + more, w.fs)
     return np.array([p.lam_c for p in sel], dtype=complex)
 
 
