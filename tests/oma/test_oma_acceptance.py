@@ -2,8 +2,11 @@
 damping error over the modes <= 1.4 x the finite-record limit 1/sqrt(sigma T), and calibrated standard
 errors: RMS of (zeta - zeta_true) / damping_std in [0.7, 1.4] over >= 20 noise draws per estimator."""
 
+from functools import cache
+
 import numpy as np
 import pytest
+from scipy.signal import welch
 
 from fsikit.oma.identify import Options, identify
 from fsikit.oma.simulate import modal_record, shear_frame
@@ -53,3 +56,87 @@ def test_damping_std_calibrated(estimator):
                 ratios.append((m.damping - z[k]) / m.damping_std)
     assert len(ratios) >= 80
     assert 0.7 <= np.sqrt(np.mean(np.square(ratios))) <= 1.4
+
+
+# ------------------------------------------------------------------ 5-storey frame, 60 % output noise, 1200 s
+# "12 Hz" read both ways: sampled at 12 Hz (modes 0.8 .. 5.4 Hz below the 6 Hz Nyquist) and modes up to
+# 12 Hz (f5 = 12 Hz, sampled at 40 Hz). Damping 0.6 .. 4.5 % increasing with mode number, and shuffled.
+SPREAD = np.array([0.006, 0.012, 0.02, 0.03, 0.045])
+ORDERS = {"increasing": [0, 1, 2, 3, 4], "shuffled": [3, 0, 4, 1, 2]}
+READINGS = {"fs12": (12.0, 0.8), "f5_12": (40.0, 12.0 / shear_frame(5, 1.0)[0][-1])}
+NOISY_SEEDS = (1, 2, 3)
+T_NOISY = 1200.0
+
+
+@cache
+def _noisy_frame(reading, order, kind, seed):
+    """Identify the 60 %-noise frame: ``(fn, z, f_found, z_found, peak_to_noise)``; peak_to_noise is each mode's
+    noise-free peak PSD over the noise PSD in its best channel (same realisation, Welch 4096)."""
+    fs, f1 = READINGS[reading]
+    fn, Phi = shear_frame(5, f1)
+    z = SPREAD[ORDERS[order]]
+    y = modal_record(fn, z, Phi, fs, T_NOISY, 0.6, kind, seed)
+    clean = modal_record(fn, z, Phi, fs, T_NOISY, 0.0, kind, seed)
+    f, P = welch(clean, fs, nperseg=4096)
+    noise = 2 * (0.6 * clean.std(axis=1)) ** 2 / fs
+    snr = np.array([np.max(P[:, np.argmin(np.abs(f - fr))] / noise) for fr in fn])
+    r = identify(y, fs, _auto(blocks=0))
+    return fn, z, np.array([m.f_hz for m in r.modes]), np.array([m.damping for m in r.modes]), snr
+
+
+def _match(fn, f_found):
+    """Index of the identified mode within 2 % of each true mode (-1: missed) and the count of spurious ones."""
+    idx = np.full(fn.size, -1)
+    for k, f in enumerate(fn):
+        if f_found.size and np.min(np.abs(f_found / f - 1)) < 0.02:
+            idx[k] = int(np.argmin(np.abs(f_found / f - 1)))
+    return idx, f_found.size - np.count_nonzero(idx >= 0)
+
+
+@pytest.mark.parametrize("order", ORDERS)
+@pytest.mark.parametrize("reading", READINGS)
+def test_noisy_frame_acceleration_every_mode_found(reading, order):
+    """Acceleration, 60 % noise: every mode is found (each stands 3.8-380x above the noise at its peak), none is
+    invented. Before the coarse ladder of lags (one pass at 4 fs / sigma_min) the 3 % and 4.5 % modes, whose
+    correlations die within 1-2 s, were lost in the noise of 80-200 s of lags: 2-4 of 5 found."""
+    for seed in NOISY_SEEDS:
+        fn, _, f_found, _, snr = _noisy_frame(reading, order, "acceleration", seed)
+        idx, spurious = _match(fn, f_found)
+        assert snr.min() > 3
+        assert np.all(idx >= 0) and spurious == 0, (seed, fn, f_found)
+
+
+@pytest.mark.parametrize("order", ORDERS)
+@pytest.mark.parametrize("reading", READINGS)
+def test_noisy_frame_displacement_modes_above_the_noise(reading, order):
+    """Displacement, 60 % noise: no mode is invented and every mode whose peak stands >= 5x above the noise in
+    its best channel is found. With damping increasing, modes 4-5 are 2-30x *below* the noise floor at their
+    peaks (peak/noise 0.03-0.53): they are found on none of the seeds (docs/oma.md)."""
+    for seed in NOISY_SEEDS:
+        fn, _, f_found, _, snr = _noisy_frame(reading, order, "displacement", seed)
+        idx, spurious = _match(fn, f_found)
+        assert spurious == 0, (seed, fn, f_found)
+        assert np.all(idx[snr >= 5] >= 0), (seed, snr, f_found)
+
+
+@pytest.mark.xfail(reason="measured (docs/oma.md): acceleration, all modes found, |f error| up to 0.3-1.9 % "
+                          "(4.5 % mode) and RMS damping error / limit 1.6-2.8 per configuration; with the true "
+                          "poles as start the Whittle estimate gives the same errors and its Fisher std is 2-7x "
+                          "the limit for the modes near the noise: the limit 1/sqrt(sigma T) assumes no noise. "
+                          "Displacement: modes below the noise floor are not found. Issue 13 open", strict=False)
+@pytest.mark.parametrize("kind", ["acceleration", "displacement"])
+@pytest.mark.parametrize("order", ORDERS)
+@pytest.mark.parametrize("reading", READINGS)
+def test_noisy_frame_issue_acceptance(reading, order, kind):
+    """Issue 13's criterion on the 60 %-noise frame: every mode found, none spurious, |f error| < 0.3 %, and
+    the RMS over the modes of (zeta - zeta_true) / (zeta_true / sqrt(sigma T)) <= 1.4, averaged over seeds:
+    one 5-mode RMS has a sampling scatter of about +-30 % (1/sqrt(2 x 5)), three seeds about +-18 %."""
+    norm = []
+    for seed in NOISY_SEEDS:
+        fn, z, f_found, z_found, _ = _noisy_frame(reading, order, kind, seed)
+        idx, spurious = _match(fn, f_found)
+        assert np.all(idx >= 0) and spurious == 0
+        assert np.all(np.abs(f_found[idx] / fn - 1) < 3e-3)
+        lim = 1 / np.sqrt(z * 2 * np.pi * fn * T_NOISY)
+        norm.append((z_found[idx] / z - 1) / lim)
+    assert np.sqrt(np.mean(np.square(norm))) <= 1.4

@@ -68,3 +68,19 @@ def test_settings_in_the_json(tmp_path, capsys):
     assert st["window_decay_rate"] == pytest.approx(0.25 * sig, rel=0.15)
     for m, f in zip(d["modes"], fn):
         assert m["estimator"] == "whittle" and abs(m["f_hz"] / f - 1) < 3e-3
+
+
+def test_auto_ladder_finds_fast_and_slow_modes():
+    """Issue 13: damping 0.6 ... 4.5 % on one record (decay times 33 s ... 0.65 s), acceleration, 60 % noise. The
+    lags for the slowest mode (4 fs / sigma_min = 130 s) drown the 3 % and 4.5 % modes in correlogram noise; the
+    coarse ladder of lags reports each mode from the pass whose lags suit its decay: all five, none invented."""
+    fn, Phi = shear_frame(5, 0.8)
+    z = np.array([0.006, 0.012, 0.02, 0.03, 0.045])
+    y = modal_record(fn, z, Phi, 12.0, 1200.0, 0.6, "acceleration", 1)
+    r = identify(y, 12.0, Options(band=None, lags="auto", window="auto", max_order="auto", blocks=0, per_point=False))
+    f = np.array([m.f_hz for m in r.modes])
+    assert f.size == 5 and np.all(np.abs(f / fn - 1) < 0.01), f
+    sig = 2 * np.pi * fn * z
+    assert 0.5 < r.settings.lags / (4 * 12.0 / sig[0]) < 2                      # the rule's pass: slowest mode
+    assert min(L for L, _, _ in r.settings.passes) <= 4 * 4 * 12.0 / sig[-1]      # a pass within 4x of the fastest
+    assert "passes" in r.settings.as_dict()
