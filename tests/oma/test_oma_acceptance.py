@@ -25,8 +25,10 @@ def _auto(**kw):
     return Options(band=None, lags="auto", window="auto", max_order="auto", per_point=False, **kw)
 
 
-@pytest.mark.xfail(reason="measured: all 5 modes found on seeds 1-4, but |f error| up to 0.40 % (mode 5, seed 1) "
-                          "and damping error / limit RMS 1.0-1.7 per seed; issue 13 open", strict=False)
+@pytest.mark.xfail(reason="measured: all 5 modes found on seeds 1-4, |f error| up to 0.394 % (mode 5, seed 2), RMS "
+                          "damping error / limit 1.77; the Whittle estimate started from the true poles gives the same "
+                          "errors (0.42 %) and Fisher stds of 2.0-2.8x the limit for modes 4-5: the estimate's gap, "
+                          "not the detection's (docs/oma.md); issue 13 open", strict=False)
 def test_five_mode_frame_default_estimator():
     fn, _, z = FRAME
     lim = 1 / np.sqrt(z * 2 * np.pi * fn * 300.0)
