@@ -2,7 +2,8 @@
 
 :func:`identify` chains
 
-1. the settings (:mod:`fsikit.oma.auto`: given, or chosen from a coarse first pass),
+1. the settings (:mod:`fsikit.oma.auto`: given, or chosen from a coarse ladder of passes, whose passes also
+   report the modes whose decay suits their lags better),
 2. the correlogram half spectra (:mod:`fsikit.oma.spectra`, Eqs. (I.46)-(I.48)),
 3. a *detector* that finds the physical poles: PolyMAX (:mod:`fsikit.oma.polymax`, stabilisation,
    automatic selection, exponential-window correction) or covariance-driven SSI
