@@ -44,6 +44,8 @@ ORDER_STEPS = (8, 16, 24, 32, 48, 64, 96, 128)
 KEEP_FIRST = 2.0          # the rule's pass reports the modes whose own lags are within 2x of its lags
 MAX_MISFIT = 8.0          # no pass reports a mode whose own lags are more than 8x away from its lags
 MIN_LAGS = 64
+LADDER_WINDOWS = (0.01, 0.1)   # exp:P windows of every ladder rung
+LADDER_STEP = 2.0          # ratio of consecutive ladder lags
 
 
 @dataclass(frozen=True)
@@ -74,11 +76,13 @@ def coarse_lags(n: int) -> int:
 def coarse_ladder(n: int, fs: float, band: tuple[float, float], min_lines: int = 18) -> list[int]:
     """Lags of the coarse passes: :func:`coarse_lags` halved down to :data:`MIN_LAGS`, while the band holds
     ``min_lines`` lines of the grid ``fs / L`` (enough for order 8)."""
-    L, out = coarse_lags(n), []
-    while L >= MIN_LAGS and (band[1] - band[0]) * L / fs >= min_lines:
+    L0, out = coarse_lags(n), []
+    for k in range(64):
+        L = int(round(L0 / LADDER_STEP ** k))
+        if L < MIN_LAGS or (band[1] - band[0]) * L / fs < min_lines:
+            break
         out.append(L)
-        L //= 2
-    return out or [coarse_lags(n)]
+    return out or [L0]
 
 
 def _own_lags(lam: np.ndarray, fs: float) -> np.ndarray:

@@ -294,7 +294,8 @@ def _coarse(y, fs, opts: Options, band, refs):
     """Coarse ladder (:func:`fsikit.oma.auto.coarse_ladder`, exp:0.01, orders up to 32): its passes, their
     selections and the distinct corrected poles found (a shorter pass's only within 8x of their own lags)."""
     nmax0 = opts.max_order if isinstance(opts.max_order, int) else 32
-    passes = [(L, spectra.LagWindow("exp", 0.01), nmax0) for L in auto.coarse_ladder(y.shape[1], fs, band)]
+    passes = [(L, spectra.LagWindow("exp", p), nmax0) for L in auto.coarse_ladder(y.shape[1], fs, band)
+              for p in auto.LADDER_WINDOWS]
     sels = _ladder(y, fs, opts, band, refs, passes)
     lam = [np.array([p.lam_c for p in sel if j == 0 or -p.lam_c.real * L * auto.MAX_MISFIT >= auto.LAG_DECAYS * fs],
                     dtype=complex) for j, ((L, _, _), sel) in enumerate(zip(passes, sels))]
