@@ -133,8 +133,8 @@ def test_noisy_frame_displacement_modes_above_the_noise(reading, order):
     assert np.all(found[snr >= 5]), snr[~found]
 
 
-@pytest.mark.xfail(reason="measured (docs/oma.md): acceleration, all modes found, |f error| up to 0.3-1.9 % "
-                          "(4.5 % mode) and RMS damping error / limit 1.6-2.8 per configuration; with the true "
+@pytest.mark.xfail(reason="measured (docs/oma.md): acceleration, all modes found, |f error| up to 0.28-1.75 % "
+                          "(4.5 % mode) and RMS damping error / limit 1.8-2.7 per configuration; with the true "
                           "poles as start the Whittle estimate gives the same errors and its Fisher std is 2-7x "
                           "the limit for the modes near the noise: the limit 1/sqrt(sigma T) assumes no noise. "
                           "Displacement: modes below the noise floor are not found. Issue 13 open", strict=False)

@@ -11,8 +11,9 @@ of a first coarse pass:
 * **window** ``exp:P`` with ``beta = WINDOW_FRACTION sigma_min`` (25 %): the damping the window
   adds is a quarter of the smallest decay identified (and is removed exactly afterwards).
 * **ladder** (modes with very different decay rates): the coarse pass is a ladder of lags ``N/16,
-  N/32, ..., 64`` (:func:`coarse_ladder`, exp:0.01): at lags long enough for a slow mode the half
-  spectra of a fast-decaying one are noise, so each mode shows where the lags suit it. The
+  N/32, ..., 64`` (:func:`coarse_ladder`, windows :data:`LADDER_WINDOWS` on each rung): at lags long
+  enough for a slow mode the half spectra of a fast-decaying one are noise, so each mode shows where
+  the lags suit it. The
   detection reports a mode from the rule's pass when its own lags ``4 fs / sigma`` are within 2x
   of that pass's, otherwise from the ladder pass nearest to them (:func:`merge_passes`).
 * **orders** grow through :data:`ORDER_STEPS` until two consecutive maxima select the same
