@@ -13,9 +13,9 @@ of a first coarse pass:
 * **ladder** (modes with very different decay rates): the coarse pass is a ladder of lags ``N/16,
   N/32, ..., 64`` (:func:`coarse_ladder`, windows :data:`LADDER_WINDOWS` on each rung): at lags long
   enough for a slow mode the half spectra of a fast-decaying one are noise, so each mode shows where
-  the lags suit it. The
-  detection reports a mode from the rule's pass when its own lags ``4 fs / sigma`` are within 2x
-  of that pass's, otherwise from the ladder pass nearest to them (:func:`merge_passes`).
+  the lags suit it. The detection reports a mode from the rule's pass when its own lags
+  ``4 fs / sigma`` are within 2x of that pass's, otherwise from the ladder pass nearest to them
+  (:func:`merge_passes`).
 * **orders** grow through :data:`ORDER_STEPS` until two consecutive maxima select the same
   modes (same count, frequencies within the stabilisation tolerance).
 * **block rows** (SSI) ``i = max(ceil((2 n_max + 2) / r), ceil(fs / f_min))`` with ``r`` the
@@ -75,8 +75,8 @@ def coarse_lags(n: int) -> int:
 
 
 def coarse_ladder(n: int, fs: float, band: tuple[float, float], min_lines: int = 18) -> list[int]:
-    """Lags of the coarse passes: :func:`coarse_lags` halved down to :data:`MIN_LAGS`, while the band holds
-    ``min_lines`` lines of the grid ``fs / L`` (enough for order 8)."""
+    """Lags of the coarse passes: :func:`coarse_lags` divided by :data:`LADDER_STEP` (2) down to
+    :data:`MIN_LAGS`, while the band holds ``min_lines`` lines of the grid ``fs / L`` (enough for order 8)."""
     L0, out = coarse_lags(n), []
     for k in range(64):
         L = int(round(L0 / LADDER_STEP ** k))
