@@ -215,9 +215,13 @@ def _orders(opts: Options, nmax: int) -> range:
 
 
 def _polymax_select(f, H, band, beta, opts: Options, nmax: int):
+    """PolyMAX poles, stabilisation and selection. A band starting at 0 Hz (the default whole band) has no
+    fitted edge there: its low margin is 4 spectral lines instead of 2 % of the band (which would hide
+    every mode below 0.01 fs, e.g. a 2 Hz storey mode sampled at 256 Hz)."""
     P = polymax.lscf_poles(f, H, _orders(opts, nmax), band=band, beta=beta)
     stab = polymax.stabilisation(P, band, opts.criteria)
-    return stab, polymax.select_physical(stab, statuses=opts.statuses)
+    edges = (min(opts.criteria.edge * (band[1] - band[0]), 4 * float(f[1] - f[0])), None) if band[0] <= 0 else None
+    return stab, polymax.select_physical(stab, statuses=opts.statuses, edges=edges)
 
 
 def _ssi_select(R, fs, band, rows, opts: Options, nmax: int):

@@ -324,7 +324,8 @@ def split_poles(stab: Stabilisation, cand: list[Pole], split: float) -> np.ndarr
 
 
 def select_physical(stab: Stabilisation, min_fraction: float = 0.25, min_count: int = 3,
-                    radius: float = 0.5, split: float = 4.0, statuses: tuple[str, ...] = ("s",)) -> list[Pole]:
+                    radius: float = 0.5, split: float = 4.0, statuses: tuple[str, ...] = ("s",),
+                    edges: tuple[float | None, float | None] | None = None) -> list[Pole]:
     """Automatic selection of physical poles by clustering the stable poles.
 
     Candidates: stable (``s``) poles with ``0 < zeta < zeta_max`` away from the band edges.
@@ -345,15 +346,17 @@ def select_physical(stab: Stabilisation, min_fraction: float = 0.25, min_count: 
     On the virtual S15 record at orders 8-64 the QEPAS peak is shared by the physical pole and
     a broad companion at most orders; the median over all members scattered 2.4x the
     finite-record limit over seeds (-26 % on seed 1), the median over unsplit members
-    reaches it (docs/oma.md). ``statuses``: the stabilisation labels that make a candidate
+    reaches it (docs/oma.md). ``edges``: the margins [Hz] at the low and high band edge (``None``: the
+    criteria's ``edge`` fraction of the band). ``statuses``: the stabilisation labels that make a candidate
     (``("s", "v")`` also takes poles stable in frequency and vector but not in damping, as the
     heavily damped modes of noisy records are when a final estimator fits the damping anyway).
     """
     c = stab.criteria
     lo, hi = stab.band
     e = c.edge * (hi - lo)
+    e_lo, e_hi = [e if x is None else x for x in (edges or (None, None))]
     cand = [p for st in statuses for p in stab.stable(st)
-            if 0 < pole_to_modal(p.lam)[1] < c.zeta_max and lo + e < p.f_hz < hi - e]
+            if 0 < pole_to_modal(p.lam)[1] < c.zeta_max and lo + e_lo < p.f_hz < hi - e_hi]
     if not cand:
         return []
     lam = np.array([p.lam for p in cand])
