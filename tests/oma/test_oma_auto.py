@@ -84,3 +84,13 @@ def test_auto_ladder_finds_fast_and_slow_modes():
     assert 0.5 < r.settings.lags / (4 * 12.0 / sig[0]) < 2                      # the rule's pass: slowest mode
     assert min(L for L, _, _ in r.settings.passes) <= 4 * 4 * 12.0 / sig[-1]      # a pass within 4x of the fastest
     assert "passes" in r.settings.as_dict()
+
+
+def test_whole_band_keeps_modes_near_0_hz():
+    """With no --band (0 .. fs/2) the low edge is not a fitted edge: a 0.4 Hz mode sampled at 100 Hz (0.8 % of
+    the band, inside the 2 % margin kept at fitted edges) is found."""
+    fn, Phi = shear_frame(2, 0.4)
+    y = modal_record(fn, [0.02, 0.02], Phi, 100.0, 600.0, 0.1, "displacement", 3)
+    r = identify(y, 100.0, Options(band=None, lags="auto", window="auto", max_order="auto", blocks=0, per_point=False))
+    f = np.array([m.f_hz for m in r.modes])
+    assert f.size == 2 and np.all(np.abs(f / fn - 1) < 0.01), (fn, f)
