@@ -26,7 +26,7 @@ def _auto(**kw):
 
 
 @pytest.mark.xfail(reason="measured: all 5 modes found on seeds 1-4, |f error| up to 0.394 % (mode 5, seed 2), RMS "
-                          "damping error / limit 1.77; the Whittle estimate started from the true poles gives the same "
+                          "damping error / limit 1.76; the Whittle estimate started from the true poles gives the same "
                           "errors (0.42 %) and Fisher stds of 2.0-2.8x the limit for modes 4-5: the estimate's gap, "
                           "not the detection's (docs/oma.md); issue 13 open", strict=False)
 def test_five_mode_frame_default_estimator():
