@@ -2,8 +2,11 @@
 damping error over the modes <= 1.4 x the finite-record limit 1/sqrt(sigma T), and calibrated standard
 errors: RMS of (zeta - zeta_true) / damping_std in [0.7, 1.4] over >= 20 noise draws per estimator."""
 
+from functools import cache
+
 import numpy as np
 import pytest
+from scipy.signal import welch
 
 from fsikit.oma.identify import Options, identify
 from fsikit.oma.simulate import modal_record, shear_frame
@@ -22,8 +25,10 @@ def _auto(**kw):
     return Options(band=None, lags="auto", window="auto", max_order="auto", per_point=False, **kw)
 
 
-@pytest.mark.xfail(reason="measured: all 5 modes found on seeds 1-4, but |f error| up to 0.40 % (mode 5, seed 1) "
-                          "and damping error / limit RMS 1.0-1.7 per seed; issue 13 open", strict=False)
+@pytest.mark.xfail(reason="measured: all 5 modes found on seeds 1-4, |f error| up to 0.394 % (mode 5, seed 2), RMS "
+                          "damping error / limit 1.76; the Whittle estimate started from the true poles gives the same "
+                          "errors (0.42 %) and Fisher stds of 2.0-2.8x the limit for modes 4-5: the estimate's gap, "
+                          "not the detection's (docs/oma.md); issue 13 open", strict=False)
 def test_five_mode_frame_default_estimator():
     fn, _, z = FRAME
     lim = 1 / np.sqrt(z * 2 * np.pi * fn * 300.0)
@@ -53,6 +58,102 @@ def test_damping_std_calibrated(estimator):
                 ratios.append((m.damping - z[k]) / m.damping_std)
     assert len(ratios) >= 80
     assert 0.7 <= np.sqrt(np.mean(np.square(ratios))) <= 1.4
+
+
+# ------------------------------------------------------------------ 5-storey frame, 60 % output noise, 1200 s
+# "12 Hz" read both ways: sampled at 12 Hz (modes 0.8 .. 5.4 Hz below the 6 Hz Nyquist) and modes up to
+# 12 Hz (f5 = 12 Hz, sampled at 40 Hz). Damping 0.6 .. 4.5 % increasing with mode number, and shuffled.
+SPREAD = np.array([0.006, 0.012, 0.02, 0.03, 0.045])
+ORDERS = {"increasing": [0, 1, 2, 3, 4], "shuffled": [3, 0, 4, 1, 2]}
+READINGS = {"fs12": (12.0, 0.8), "f5_12": (40.0, 12.0 / shear_frame(5, 1.0)[0][-1])}
+NOISY_SEEDS = (1, 2, 3)
+DETECTION_SEEDS = tuple(range(1, 11))
+T_NOISY = 1200.0
+
+
+@cache
+def _noisy_frame(reading, order, kind, seed):
+    """Identify the 60 %-noise frame: ``(fn, z, f_found, z_found, peak_to_noise)``; peak_to_noise is each mode's
+    noise-free peak PSD over the noise PSD in its best channel (same realisation, Welch 4096)."""
+    fs, f1 = READINGS[reading]
+    fn, Phi = shear_frame(5, f1)
+    z = SPREAD[ORDERS[order]]
+    y = modal_record(fn, z, Phi, fs, T_NOISY, 0.6, kind, seed)
+    clean = modal_record(fn, z, Phi, fs, T_NOISY, 0.0, kind, seed)
+    f, P = welch(clean, fs, nperseg=4096)
+    noise = 2 * (0.6 * clean.std(axis=1)) ** 2 / fs
+    snr = np.array([np.max(P[:, np.argmin(np.abs(f - fr))] / noise) for fr in fn])
+    r = identify(y, fs, _auto(blocks=0))
+    return fn, z, np.array([m.f_hz for m in r.modes]), np.array([m.damping for m in r.modes]), snr
+
+
+def _match(fn, f_found):
+    """Index of the identified mode within 2 % of each true mode (-1: missed) and the count of spurious ones."""
+    idx = np.full(fn.size, -1)
+    for k, f in enumerate(fn):
+        if f_found.size and np.min(np.abs(f_found / f - 1)) < 0.02:
+            idx[k] = int(np.argmin(np.abs(f_found / f - 1)))
+    return idx, f_found.size - np.count_nonzero(idx >= 0)
+
+
+def _detections(reading, order, kind):
+    """Over seeds 1-10: ``(found, snr)`` of every mode ``(10, 5)`` and the spurious modes of each record."""
+    found, snr, spurious = [], [], []
+    for seed in DETECTION_SEEDS:
+        fn, _, f_found, _, s = _noisy_frame(reading, order, kind, seed)
+        idx, n_spurious = _match(fn, f_found)
+        found.append(idx >= 0)
+        snr.append(s)
+        spurious.append(n_spurious)
+    return np.array(found), np.array(snr), np.array(spurious)
+
+
+@pytest.mark.parametrize("order", ORDERS)
+@pytest.mark.parametrize("reading", READINGS)
+def test_noisy_frame_acceleration_detection(reading, order):
+    """Acceleration, 60 % noise, 10 records: no mode is invented, every mode standing >= 10x above the noise at
+    its peak is found, and >= 90 % of all modes (measured: 47, 48, 50, 50 of 50; the 5 misses have peak/noise
+    3.8-8: the 4.5 % mode at 0.9 x Nyquist, or a 3 % mode at 0.8 Hz). Before the coarse ladder of lags (one
+    pass at 4 fs / sigma_min) the 3 % and 4.5 % modes, whose correlations die within 1-2 s, were lost in the
+    noise of 80-200 s of lags: 2-4 of 5 found."""
+    found, snr, spurious = _detections(reading, order, "acceleration")
+    assert np.all(spurious == 0), spurious
+    assert np.all(found[snr >= 10]), snr[~found]
+    assert found.mean() >= 0.9, (found.sum(axis=0), snr[~found])
+
+
+@pytest.mark.parametrize("order", ORDERS)
+@pytest.mark.parametrize("reading", READINGS)
+def test_noisy_frame_displacement_modes_above_the_noise(reading, order):
+    """Displacement, 60 % noise, 10 records: no mode is invented and every mode whose peak stands >= 5x above
+    the noise in its best channel is found (measured: every miss has peak/noise <= 3.5). The stiff modes are
+    2-30x *below* the noise floor at their peaks (peak/noise 0.03-0.8): out of reach in 1200 s."""
+    found, snr, spurious = _detections(reading, order, "displacement")
+    assert np.all(spurious == 0), spurious
+    assert np.all(found[snr >= 5]), snr[~found]
+
+
+@pytest.mark.xfail(reason="measured (docs/oma.md): acceleration, all modes found, |f error| up to 0.28-1.75 % "
+                          "(4.5 % mode) and RMS damping error / limit 1.8-2.7 per configuration; with the true "
+                          "poles as start the Whittle estimate gives the same errors and its Fisher std is 2-7x "
+                          "the limit for the modes near the noise: the limit 1/sqrt(sigma T) assumes no noise. "
+                          "Displacement: modes below the noise floor are not found. Issue 13 open", strict=False)
+@pytest.mark.parametrize("kind", ["acceleration", "displacement"])
+@pytest.mark.parametrize("order", ORDERS)
+@pytest.mark.parametrize("reading", READINGS)
+def test_noisy_frame_issue_acceptance(reading, order, kind):
+    """Issue 13's criterion on the 60 %-noise frame: every mode found, none spurious, |f error| < 0.3 %, and
+    the RMS over the modes of (zeta - zeta_true) / (zeta_true / sqrt(sigma T)) <= 1.4, averaged over seeds:
+    one 5-mode RMS has a sampling scatter of about +-30 % (1/sqrt(2 x 5)), three seeds about +-18 %."""
+    norm = []
+    for seed in NOISY_SEEDS:
+        fn, z, f_found, z_found, _ = _noisy_frame(reading, order, kind, seed)
+        idx, spurious = _match(fn, f_found)
+        assert np.all(idx >= 0) and spurious == 0
+        assert np.all(np.abs(f_found[idx] / fn - 1) < 3e-3)
+        lim = 1 / np.sqrt(z * 2 * np.pi * fn * T_NOISY)
+        norm.append((z_found[idx] / z - 1) / lim)
+    assert np.sqrt(np.mean(np.square(norm))) <= 1.4
 
 
 SHEAR_ZETA = np.array([0.006, 0.015, 0.025, 0.035, 0.045])
