@@ -81,6 +81,5 @@ def test_identify_polymax_reports_block_uncertainty(tmp_path, capsys):
     for m in d["modes"]:
         for k in ("damping_std", "damping_std_blocks", "f_std_hz", "q_std"):
             assert np.isfinite(m[k]) and m[k] > 0, k
-        assert m["damping_std"] == m["damping_std_blocks"]
     rows = np.genfromtxt(tmp_path / "o" / "modes.csv", delimiter=",", names=True)
     assert np.all(np.isfinite(rows["damping_std"]))

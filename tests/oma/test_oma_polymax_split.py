@@ -106,7 +106,6 @@ def test_polymax_block_uncertainty_matches_finite_record_scatter():
             assert abs(m.f_hz - fn) < 0.5
             for v in (m.damping_std, m.f_std_hz, m.damping_std_blocks):
                 assert np.isfinite(v) and v > 0
-            assert m.damping_std == m.damping_std_blocks
             assert m.f_std_hz < sig / np.pi     # below the half-power bandwidth [Hz]
             row.append(m.damping_std / m.damping)
         rel.append(row)

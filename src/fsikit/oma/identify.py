@@ -338,35 +338,51 @@ def _lam_detector(w: _Work) -> np.ndarray:
     return np.array([p.lam_c for p in w.sel], dtype=complex)
 
 
-def _est_detector(w: _Work, progress) -> _Estimate:
-    """``polymax`` / ``ssi``: the detector's cluster poles; blocks: the whole selection per block."""
-    lam = _lam_detector(w)
-    blk = [match_poles(_detector_on(w, yb), lam, w.opts.criteria.df) for yb in progress(_blocks(w), desc="blocks")]
-    blk = np.array(blk, dtype=complex).reshape(len(blk), lam.size)
-    nan = np.full(lam.size, np.nan)
-    return _Estimate(lam, nan, nan, np.ones(lam.size, bool), blk)
+def _modal_filter(V: np.ndarray, noise: np.ndarray, r: int, others) -> tuple[np.ndarray, list]:
+    """Channel weights of mode ``r`` that null the modes ``others`` (nearest first) at least noise cost.
+
+    ``w`` minimises the noise power ``w^T N w`` (``N = diag(noise)``) subject to ``w . V[r] = 1`` and
+    ``w . V[s] = 0`` for the nulled ``s`` (generalised least squares: ``w = N^-1 V_M^T (V_M N^-1 V_M^T)^-1 e_r``).
+    A mode is nulled while there are channels left and the noise power stays within 4x that of the matched
+    filter ``N^-1 V[r]`` (nearly collinear shapes are left to the spectral model). Returns ``(w, nulled)``.
+    """
+    ni = 1.0 / noise
+    matched = float(V[r] @ (ni * V[r]))
+    w, nulled = ni * V[r] / matched, []
+    for s in others:
+        M = [r] + nulled + [s]
+        if len(M) > V.shape[1]:
+            break
+        VM = V[M]
+        try:
+            c = np.linalg.solve((VM * ni) @ VM.T, np.eye(len(M))[:, 0])
+        except np.linalg.LinAlgError:
+            continue
+        wt = ni * (VM.T @ c)
+        if np.all(np.isfinite(wt)) and float(wt @ (noise * wt)) * matched <= 4.0:
+            w, nulled = wt, nulled + [s]
+    return w, nulled
 
 
-def _est_halfspectrum(w: _Work, progress) -> _Estimate:
-    """``halfspectrum``: the detector's poles refined on the half-spectrum matrix (record and blocks)."""
-    lam_w = _lam_detector(w) - w.sp.beta
-    lam = refine_poles(w.sp.f, w.sp.half, lam_w, w.fs, w.opts.halfwidth) + w.sp.beta
-    blk = []
-    for yb in progress(_blocks(w), desc="blocks"):
-        spb = spectra.output_spectra(yb, w.fs, w.st.lags, w.st.window, w.st.band, np.asarray(w.opts.refs),
-                                     unbiased=w.opts.unbiased, check=False, workers=w.opts.workers)
-        blk.append(refine_poles(spb.f, spb.half, lam - spb.beta, w.fs, w.opts.halfwidth) + spb.beta)
-    nan = np.full(lam.size, np.nan)
-    return _Estimate(lam, nan, nan, np.ones(lam.size, bool), np.array(blk, dtype=complex).reshape(len(blk), lam.size))
+def _projection_weights(lam, sp, floor, halfwidth) -> tuple[np.ndarray, np.ndarray]:
+    """Per mode, real channel weights (unit norm, ``(n, channels)``) and the neighbours they null ``(n, n)``.
 
-
-def _projection_weights(lam, sp, floor) -> np.ndarray:
-    """Per mode, real channel weights ``phi_o / noise_o``: the shape (Eq. (I.51) residues, real-ised, raw units)
-    over each channel's noise floor (:func:`fsikit.oma.whittle.fft_lines`), unit norm, ``(n, channels)``."""
+    The shapes are the Eq. (I.51) residues, real-ised, in raw units; each channel's noise is its floor
+    (:func:`fsikit.oma.whittle.fft_lines`). Mode ``r``'s weights are a modal filter (:func:`_modal_filter`)
+    for the modes within ``halfwidth + 3`` of its half-power bandwidths (those in its Whittle window):
+    its projection then holds the mode alone over white-ish noise, its Fisher error needs no neighbour
+    parameters, and the neighbours it could not null stay in the fit with their poles free.
+    """
     A = shapes.lsfd_residues(sp.f, sp.half, lam - sp.beta)[0]
     V = np.array([shapes.real_shape(v) for v in shapes.shapes_from_residues(A)]).reshape(lam.size, -1)
-    W = V / floor[None, :]
-    return W / np.linalg.norm(W, axis=1, keepdims=True)
+    reach = (halfwidth + 3) * np.abs(lam.real)
+    W, hold = np.zeros_like(V), np.zeros((lam.size, lam.size), dtype=bool)
+    for r in range(lam.size):
+        d = np.abs(lam.imag - lam.imag[r])
+        near = [int(s) for s in np.argsort(d) if s != r and d[s] <= reach[r] + 3 * abs(lam[s].real)]
+        W[r], nulled = _modal_filter(V, floor, r, near)
+        hold[r, nulled] = True
+    return W / np.linalg.norm(W, axis=1, keepdims=True), hold
 
 
 def _lines(y, fs, lam, halfwidth, band, workers, floor=False):
@@ -379,10 +395,18 @@ def _lines(y, fs, lam, halfwidth, band, workers, floor=False):
     return (fgrid[keep],) + (res if floor else (res,))
 
 
-def _fit_projections(fk, Y, lam, W, fs, halfwidth, band):
+def _fit_projections(fk, Y, lam, W, fs, halfwidth, band, hold=None):
     """Whittle fits of every mode ``r`` on the periodogram of the projection ``W[r] @ y``: ``(lam, s, w, ok)``."""
-    out = whittle.whittle_poles(fk, np.abs(W @ Y) ** 2, lam, fs, halfwidth, band, own_rows=True)
+    out = whittle.whittle_poles(fk, np.abs(W @ Y) ** 2, lam, fs, halfwidth, band, own_rows=True, hold=hold)
     return tuple(np.diagonal(o).copy() for o in out)
+
+
+def _whittle_fit(w: _Work, lam0: np.ndarray):
+    """The Whittle fit of every mode on its projection of the whole record: ``(lam, s_std, w_std, ok, W, hold)``."""
+    hw, band = w.opts.halfwidth, w.st.band
+    fk, Y, floor = _lines(w.y, w.fs, lam0, hw, band, w.opts.workers, floor=True)
+    W, hold = _projection_weights(lam0, w.sp, floor, hw)
+    return _fit_projections(fk, Y, lam0, W, w.fs, hw, band, hold) + (W, hold)
 
 
 def _est_whittle(w: _Work, progress) -> _Estimate:
@@ -391,16 +415,61 @@ def _est_whittle(w: _Work, progress) -> _Estimate:
     if not lam0.size:
         return _est_detector(w, progress)
     hw, band = w.opts.halfwidth, w.st.band
-    fk, Y, floor = _lines(w.y, w.fs, lam0, hw, band, w.opts.workers, floor=True)
-    W = _projection_weights(lam0, w.sp, floor)
-    lam, s_std, w_std, ok = _fit_projections(fk, Y, lam0, W, w.fs, hw, band)
+    lam, s_std, w_std, ok, W, hold = _whittle_fit(w, lam0)
     start = np.where(ok, lam, lam0)
     blk = []
     for yb in progress(_blocks(w), desc="blocks"):
         fb, Yb = _lines(yb, w.fs, start, hw, band, w.opts.workers)
-        lb, _, _, okb = _fit_projections(fb, Yb, start, W, w.fs, hw, band)
+        lb, _, _, okb = _fit_projections(fb, Yb, start, W, w.fs, hw, band, hold)
         blk.append(np.where(okb, lb, np.nan))
     return _Estimate(lam, s_std, w_std, ok, np.array(blk, dtype=complex).reshape(len(blk), lam0.size))
+
+
+def _scaled_bound(w: _Work, lam: np.ndarray, blk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Standard errors ``(sigma [1/s], omega [rad/s])`` of an estimator without its own Fisher information.
+
+    The Whittle Fisher error of each mode (the Cramer-Rao bound of its projection: noise, neighbours and
+    record length, mode by mode) times the estimator's efficiency ``e >= 1``, pooled over the modes from
+    the blocks: ``e^2 = mean_r (s_blocks,r / s_bound,r)^2`` with ``s_blocks = std(blocks) / sqrt(K)``.
+    A block std alone has only ``K - 1`` degrees of freedom (``(zeta - zeta_true) / std`` is then t-like:
+    RMS sqrt(3) for K = 4); pooled over ``n`` modes it has ``n (K - 1)``. NaN where the Whittle fit fails.
+    """
+    _, s_b, w_b, ok = _whittle_fit(w, lam)[:4]
+    s_b, w_b = np.where(ok, s_b, np.nan), np.where(ok, w_b, np.nan)
+    if blk.shape[0] >= 2:
+        sig = np.where(np.isfinite(blk), -blk.real, np.nan)
+        cnt = np.isfinite(sig).sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            s_k = np.nanstd(sig, axis=0, ddof=1) / np.sqrt(cnt)
+            r2 = (s_k / s_b) ** 2
+        use = np.isfinite(r2) & (cnt >= 2)
+        e = max(1.0, float(np.sqrt(np.mean(r2[use])))) if use.any() else 1.0
+    else:
+        e = 1.0
+    return s_b * e, w_b * e
+
+
+def _est_detector(w: _Work, progress) -> _Estimate:
+    """``polymax`` / ``ssi``: the detector's cluster poles; blocks: the whole selection per block."""
+    lam = _lam_detector(w)
+    blk = [match_poles(_detector_on(w, yb), lam, w.opts.criteria.df) for yb in progress(_blocks(w), desc="blocks")]
+    blk = np.array(blk, dtype=complex).reshape(len(blk), lam.size)
+    s_std, w_std = _scaled_bound(w, lam, blk) if lam.size else (np.zeros(0), np.zeros(0))
+    return _Estimate(lam, s_std, w_std, np.ones(lam.size, bool), blk)
+
+
+def _est_halfspectrum(w: _Work, progress) -> _Estimate:
+    """``halfspectrum``: the detector's poles refined on the half-spectrum matrix (record and blocks)."""
+    lam_w = _lam_detector(w) - w.sp.beta
+    lam = refine_poles(w.sp.f, w.sp.half, lam_w, w.fs, w.opts.halfwidth) + w.sp.beta
+    blk = []
+    for yb in progress(_blocks(w), desc="blocks"):
+        spb = spectra.output_spectra(yb, w.fs, w.st.lags, w.st.window, w.st.band, np.asarray(w.opts.refs),
+                                     unbiased=w.opts.unbiased, check=False, workers=w.opts.workers)
+        blk.append(refine_poles(spb.f, spb.half, lam - spb.beta, w.fs, w.opts.halfwidth) + spb.beta)
+    blk = np.array(blk, dtype=complex).reshape(len(blk), lam.size)
+    s_std, w_std = _scaled_bound(w, lam, blk) if lam.size else (np.zeros(0), np.zeros(0))
+    return _Estimate(lam, s_std, w_std, np.ones(lam.size, bool), blk)
 
 
 _ESTIMATE = {"whittle": _est_whittle, "halfspectrum": _est_halfspectrum, "polymax": _est_detector,
@@ -435,8 +504,14 @@ def _modes(w: _Work, est: _Estimate, hs_damping: np.ndarray):
             name = w.detector
             note = f"{w.opts.estimator} fit did not converge to a pole near the {w.detector} one: {w.detector} value"
         fisher = np.isfinite(est.s_std[i]) and est.ok[i]
-        z_std = float(est.s_std[i] / abs(lam[i])) if fisher else float(zb_std[i])
-        f_std = float(est.w_std[i] / (2 * np.pi)) if fisher else float(fb_std[i])
+        nu = int(np.isfinite(est.blocks[:, i]).sum()) - 1 if est.blocks.ndim == 2 else 0
+        t = np.sqrt(nu / (nu - 2)) if nu >= 3 else 1.0      # std of the t-distributed error (nu dof)
+        z_std = float(est.s_std[i] / abs(lam[i])) if fisher else float(zb_std[i] * t)
+        f_std = float(est.w_std[i] / (2 * np.pi)) if fisher else float(fb_std[i] * t)
+        if fisher and name != "whittle" and est.blocks.shape[0] < 2:
+            note = (note + "; " if note else "") + "damping_std: Whittle bound, no blocks to scale it"
+        elif not fisher and np.isfinite(z_std):
+            note = (note + "; " if note else "") + f"damping_std: block std only ({nu} dof)"
         if not np.isfinite(z_std):
             note = (note + "; " if note else "") + "no damping_std: record too short for the blocks"
         modes.append(Mode(f_hz=float(fc), damping=float(zc), q=float(1 / (2 * zc)) if zc > 0 else float("inf"),

@@ -230,7 +230,7 @@ def window_lines(f: np.ndarray, lam: complex, halfwidth: float, limits=None, oth
 
 def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, halfwidth: float = 25.0,
                   limits: tuple[float, float] | None = None, targets=None, background: int = 2,
-                  own_rows: bool = False, passes: int = 2):
+                  own_rows: bool = False, passes: int = 2, hold: np.ndarray | None = None):
     """Refine poles ``lam0`` [rad/s] (window-free, i.e. corrected) on periodograms ``P`` ((B,) nf) on lines ``f``.
 
     One fit per target pole (default all) over its window (``+- halfwidth`` half-power bandwidths,
@@ -242,11 +242,18 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
     too few lines, it did not converge, or the decay rate ended more than 5x away from its start or
     the frequency outside the window. With ``passes`` > 1 the first pass fixes the neighbours' poles
     at their starts and the last one fits them too, from the previous pass's estimates (a good start
-    for every pole, and a Fisher error that includes the neighbours' uncertainty).
+    for every pole, and a Fisher error that includes the neighbours' uncertainty). ``hold (n, n)``:
+    ``hold[r, s]`` keeps neighbour ``s`` fixed in the fit of ``r`` in every pass (a neighbour the rows of
+    ``r`` do not see, e.g. nulled by a modal filter: its pole is not identifiable there); when every
+    neighbour is held one pass is made.
     """
+    lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
+    hold = np.zeros((lam0.size, lam0.size), dtype=bool) if hold is None else np.asarray(hold, dtype=bool)
+    if (hold | np.eye(lam0.size, dtype=bool)).all():
+        passes = 1
     joint = passes > 1
     if passes > 1:
-        first = whittle_poles(f, P, lam0, fs, halfwidth, limits, targets, background, own_rows, passes - 1)
+        first = whittle_poles(f, P, lam0, fs, halfwidth, limits, targets, background, own_rows, passes - 1, hold)
         ok = first[3].any(axis=0)
         best = np.array([first[0][np.argmax(first[3][:, r]), r] if ok[r] else lam0[r] for r in range(lam0.size)])
         lam0 = np.where(ok, best, lam0)
@@ -269,7 +276,7 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
             continue
         rows = np.array([r0]) if own_rows else np.arange(B)
         lam, ss, ws, conv = fit_window(fk, P[rows, sl], fs, lam0[inside], background,
-                                       free=None if joint else inside == r0)
+                                       free=(inside == r0) | (joint & ~hold[r0, inside]))
         k = int(np.flatnonzero(inside == r0)[0])
         sig, sig0 = -lam[:, k].real, abs(lam0[r0].real)
         ok = conv & (sig < 5 * sig0) & (sig > sig0 / 5) & np.isfinite(ss[:, k])
