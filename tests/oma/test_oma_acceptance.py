@@ -37,19 +37,23 @@ def test_five_mode_frame_default_estimator():
     assert np.sqrt(np.mean(np.square(norm))) <= 1.4
 
 
-@pytest.mark.xfail(reason="measured 1.48 for whittle (61 of 83 modes with a Fisher std, 20 draws): the "
-                          "neighbouring modes' windows make the Fisher error ~1.5x optimistic; issue 13 open",
-                   strict=False)
-@pytest.mark.parametrize("estimator", ["whittle", "halfspectrum", "polymax"])
+@pytest.mark.parametrize("estimator", ["whittle", "halfspectrum", "polymax", "ssi"])
 def test_damping_std_calibrated(estimator):
-    """20 draws of the frame (150 s each, 4 blocks): the reported damping_std is the scatter."""
+    """20 noise draws of the frame (300 s, 4 blocks): RMS of (zeta - zeta_true) / damping_std in [0.7, 1.4] for
+    every estimator (docs/oma.md, Uncertainty: Whittle Fisher error; the others' Whittle bound x their pooled
+    block efficiency). Measured 1.04 (whittle), 1.08 (halfspectrum), 1.29 (polymax), 1.27 (ssi, automatic
+    orders). SSI runs with max order 16 (what the automatic orders choose on most draws; up to 64 on others,
+    where it also selects spurious poles and takes 15-40 s a draw)."""
     fn, _, z = FRAME
     ratios = []
     for seed in range(100, 120):
-        r = identify(_frame(seed, 150.0), 100.0, _auto(estimator=estimator, blocks=4))
+        opts = _auto(estimator=estimator, blocks=4)
+        if estimator == "ssi":
+            opts = Options(**{**opts.__dict__, "max_order": 16})
+        r = identify(_frame(seed), 100.0, opts)
         for m in r.modes:
             k = int(np.argmin(np.abs(fn - m.f_hz)))
             if abs(m.f_hz / fn[k] - 1) < 0.01 and np.isfinite(m.damping_std):
                 ratios.append((m.damping - z[k]) / m.damping_std)
-    assert len(ratios) >= 80
+    assert len(ratios) >= 90
     assert 0.7 <= np.sqrt(np.mean(np.square(ratios))) <= 1.4

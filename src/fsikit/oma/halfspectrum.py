@@ -36,12 +36,13 @@ def _basis(z, x, mu, deriv):
 
 
 def refine_poles(f: np.ndarray, H: np.ndarray, lam0: np.ndarray, fs: float, halfwidth: float = 12.0,
-                 max_nfev: int = 60) -> np.ndarray:
+                 max_nfev: int = 60, keep_start: bool = True) -> np.ndarray:
     """Refine windowed poles ``lam0`` [rad/s] on half spectra ``H (nf, l, m)`` on lines ``f`` [Hz].
 
     Fits the lines within ``halfwidth`` half-power bandwidths of any pole (all of them when too
     few). Returns the refined (still windowed) poles; a pole that leaves the stable half plane
-    or moves by more than 5 decay rates keeps its start value.
+    or moves by more than 5 decay rates keeps its start value (is NaN with ``keep_start=False``: an
+    uncertainty block must not count the start as an estimate).
     """
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
     n = lam0.size
@@ -69,7 +70,7 @@ def refine_poles(f: np.ndarray, H: np.ndarray, lam0: np.ndarray, fs: float, half
         A = np.concatenate([(B * w[:, None]).real, (B * w[:, None]).imag], axis=0)
         sc = np.linalg.norm(A, axis=0) + 1e-300
         Q, R = np.linalg.qr(A / sc)
-        c = np.linalg.solve(R, Q.T @ Yr) / sc[:, None]
+        c = np.linalg.lstsq(R, Q.T @ Yr, rcond=None)[0] / sc[:, None]      # R may be singular on a noisy block
         return mu, Q, c, A, d1, d2
 
     def res(p):
@@ -92,4 +93,4 @@ def refine_poles(f: np.ndarray, H: np.ndarray, lam0: np.ndarray, fs: float, half
     sol = least_squares(res, np.zeros(2 * n), jac=jac, method="lm", max_nfev=max_nfev, x_scale=0.1)
     out = np.log(mus(sol.x)) * fs
     bad = (out.real >= 0) | (np.abs(out - lam0) > 5 * sig0) | ~np.isfinite(out)
-    return np.where(bad, lam0, out)
+    return np.where(bad, lam0 if keep_start else np.nan, out)

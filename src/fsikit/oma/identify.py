@@ -369,17 +369,17 @@ def _projection_weights(lam, sp, floor, halfwidth) -> tuple[np.ndarray, np.ndarr
 
     The shapes are the Eq. (I.51) residues, real-ised, in raw units; each channel's noise is its floor
     (:func:`fsikit.oma.whittle.fft_lines`). Mode ``r``'s weights are a modal filter (:func:`_modal_filter`)
-    for the modes within ``halfwidth + 3`` of its half-power bandwidths (those in its Whittle window):
+    for the modes within ``halfwidth`` of its half-power bandwidths, plus 3 of theirs (its Whittle window):
     its projection then holds the mode alone over white-ish noise, its Fisher error needs no neighbour
     parameters, and the neighbours it could not null stay in the fit with their poles free.
     """
     A = shapes.lsfd_residues(sp.f, sp.half, lam - sp.beta)[0]
     V = np.array([shapes.real_shape(v) for v in shapes.shapes_from_residues(A)]).reshape(lam.size, -1)
-    reach = (halfwidth + 3) * np.abs(lam.real)
+    sig = np.abs(lam.real)                  # half-power bandwidth 2 sigma [rad/s]
     W, hold = np.zeros_like(V), np.zeros((lam.size, lam.size), dtype=bool)
     for r in range(lam.size):
         d = np.abs(lam.imag - lam.imag[r])
-        near = [int(s) for s in np.argsort(d) if s != r and d[s] <= reach[r] + 3 * abs(lam[s].real)]
+        near = [int(s) for s in np.argsort(d) if s != r and d[s] <= 2 * halfwidth * sig[r] + 6 * sig[s]]
         W[r], nulled = _modal_filter(V, floor, r, near)
         hold[r, nulled] = True
     return W / np.linalg.norm(W, axis=1, keepdims=True), hold
@@ -437,11 +437,12 @@ def _scaled_bound(w: _Work, lam: np.ndarray, blk: np.ndarray) -> tuple[np.ndarra
     _, s_b, w_b, ok = _whittle_fit(w, lam)[:4]
     s_b, w_b = np.where(ok, s_b, np.nan), np.where(ok, w_b, np.nan)
     if blk.shape[0] >= 2:
-        sig = np.where(np.isfinite(blk), -blk.real, np.nan)
-        cnt = np.isfinite(sig).sum(axis=0)
+        fin = np.isfinite(blk)
+        cnt = fin.sum(axis=0)
+        sig = np.where(fin, -blk.real, 0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
-            s_k = np.nanstd(sig, axis=0, ddof=1) / np.sqrt(cnt)
-            r2 = (s_k / s_b) ** 2
+            dev = np.where(fin, sig - sig.sum(axis=0) / cnt, 0.0)
+            r2 = np.sum(dev ** 2, axis=0) / ((cnt - 1) * cnt) / s_b ** 2      # (std(blocks) / sqrt(K) / bound)^2
         use = np.isfinite(r2) & (cnt >= 2)
         e = max(1.0, float(np.sqrt(np.mean(r2[use])))) if use.any() else 1.0
     else:
@@ -466,7 +467,7 @@ def _est_halfspectrum(w: _Work, progress) -> _Estimate:
     for yb in progress(_blocks(w), desc="blocks"):
         spb = spectra.output_spectra(yb, w.fs, w.st.lags, w.st.window, w.st.band, np.asarray(w.opts.refs),
                                      unbiased=w.opts.unbiased, check=False, workers=w.opts.workers)
-        blk.append(refine_poles(spb.f, spb.half, lam - spb.beta, w.fs, w.opts.halfwidth) + spb.beta)
+        blk.append(refine_poles(spb.f, spb.half, lam - spb.beta, w.fs, w.opts.halfwidth, keep_start=False) + spb.beta)
     blk = np.array(blk, dtype=complex).reshape(len(blk), lam.size)
     s_std, w_std = _scaled_bound(w, lam, blk) if lam.size else (np.zeros(0), np.zeros(0))
     return _Estimate(lam, s_std, w_std, np.ones(lam.size, bool), blk)

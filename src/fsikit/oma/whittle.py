@@ -244,13 +244,11 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
     at their starts and the last one fits them too, from the previous pass's estimates (a good start
     for every pole, and a Fisher error that includes the neighbours' uncertainty). ``hold (n, n)``:
     ``hold[r, s]`` keeps neighbour ``s`` fixed in the fit of ``r`` in every pass (a neighbour the rows of
-    ``r`` do not see, e.g. nulled by a modal filter: its pole is not identifiable there); when every
-    neighbour is held one pass is made.
+    ``r`` do not see, e.g. nulled by a modal filter: its pole is not identifiable there, and its peak
+    does not close the window: it stays in the model with its pole at the previous pass's estimate).
     """
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
     hold = np.zeros((lam0.size, lam0.size), dtype=bool) if hold is None else np.asarray(hold, dtype=bool)
-    if (hold | np.eye(lam0.size, dtype=bool)).all():
-        passes = 1
     joint = passes > 1
     if passes > 1:
         first = whittle_poles(f, P, lam0, fs, halfwidth, limits, targets, background, own_rows, passes - 1, hold)
@@ -265,7 +263,7 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
     s_std, w_std = np.full((B, n), np.nan), np.full((B, n), np.nan)
     good = np.zeros((B, n), dtype=bool)
     for r0 in (range(n) if targets is None else targets):
-        sl = window_lines(f, lam0[r0], halfwidth, limits, lam0)
+        sl = window_lines(f, lam0[r0], halfwidth, limits, lam0[~hold[r0]])
         fk = f[sl]
         if fk.size < 12:
             continue
@@ -275,8 +273,10 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
         if fk.size < 8 * (4 * inside.size + background):
             continue
         rows = np.array([r0]) if own_rows else np.arange(B)
+        fi = lam0[inside].imag / (2 * np.pi)
+        seen = (fi >= fk[0]) & (fi <= fk[-1])          # a neighbour's pole is fitted only with its peak inside
         lam, ss, ws, conv = fit_window(fk, P[rows, sl], fs, lam0[inside], background,
-                                       free=(inside == r0) | (joint & ~hold[r0, inside]))
+                                       free=(inside == r0) | (joint & ~hold[r0, inside] & seen))
         k = int(np.flatnonzero(inside == r0)[0])
         sig, sig0 = -lam[:, k].real, abs(lam0[r0].real)
         ok = conv & (sig < 5 * sig0) & (sig > sig0 / 5) & np.isfinite(ss[:, k])
