@@ -22,8 +22,9 @@ def _auto(**kw):
     return Options(band=None, lags="auto", window="auto", max_order="auto", per_point=False, **kw)
 
 
-@pytest.mark.xfail(reason="measured: all 5 modes found on seeds 1-4, but |f error| up to 0.40 % (mode 5, seed 1) "
-                          "and damping error / limit RMS 1.0-1.7 per seed; issue 13 open", strict=False)
+@pytest.mark.xfail(reason="detection: PolyMAX misses the 3 Hz mode on seed 4 with one BLAS thread (seeds 5, 8 "
+                          "too); where all 5 are found |f error| <= 0.23 % and damping error / limit RMS 0.54-1.61 "
+                          "per seed (1.20 over seeds 1-4 with all modes found); issue 13 open", strict=False)
 def test_five_mode_frame_default_estimator():
     fn, _, z = FRAME
     lim = 1 / np.sqrt(z * 2 * np.pi * fn * 300.0)

@@ -91,6 +91,7 @@ def refine_poles(f: np.ndarray, H: np.ndarray, lam0: np.ndarray, fs: float, half
         return np.stack(cols, axis=1)
 
     sol = least_squares(res, np.zeros(2 * n), jac=jac, method="lm", max_nfev=max_nfev, x_scale=0.1)
-    out = np.log(mus(sol.x)) * fs
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):      # a diverged fit: rejected below
+        out = np.log(mus(sol.x)) * fs
     bad = (out.real >= 0) | (np.abs(out - lam0) > 5 * sig0) | ~np.isfinite(out)
     return np.where(bad, lam0 if keep_start else np.nan, out)

@@ -425,29 +425,49 @@ def _est_whittle(w: _Work, progress) -> _Estimate:
     return _Estimate(lam, s_std, w_std, ok, np.array(blk, dtype=complex).reshape(len(blk), lam0.size))
 
 
+def _pooled(r2: np.ndarray) -> float:
+    """``sqrt(mean(r2))`` over the finite entries (NaN when there are none)."""
+    r2 = r2[np.isfinite(r2)]
+    return float(np.sqrt(np.mean(r2))) if r2.size else float("nan")
+
+
+def _block_ratio2(vals: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """Per mode ``(std(block values) / sqrt(K) / bound)^2`` (NaN where fewer than 2 blocks found the mode)."""
+    fin = np.isfinite(vals)
+    cnt = fin.sum(axis=0)
+    v = np.where(fin, vals, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dev = np.where(fin, v - v.sum(axis=0) / cnt, 0.0)
+        return np.where(cnt >= 2, np.sum(dev ** 2, axis=0) / ((cnt - 1) * cnt) / bound ** 2, np.nan)
+
+
 def _scaled_bound(w: _Work, lam: np.ndarray, blk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Standard errors ``(sigma [1/s], omega [rad/s])`` of an estimator without its own Fisher information.
 
     The Whittle Fisher error of each mode (the Cramer-Rao bound of its projection: noise, neighbours and
-    record length, mode by mode) times the estimator's efficiency ``e >= 1``, pooled over the modes from
-    the blocks: ``e^2 = mean_r (s_blocks,r / s_bound,r)^2`` with ``s_blocks = std(blocks) / sqrt(K)``.
-    A block std alone has only ``K - 1`` degrees of freedom (``(zeta - zeta_true) / std`` is then t-like:
-    RMS sqrt(3) for K = 4); pooled over ``n`` modes it has ``n (K - 1)``. NaN where the Whittle fit fails.
+    record length, mode by mode) times the estimator's efficiency ``e >= 1``, pooled over the modes, the
+    larger of two estimates (each for the decay rate and the frequency):
+
+    * blocks: ``e^2 = mean_r (s_blocks,r / s_bound,r)^2``, ``s_blocks = std(blocks) / sqrt(K)``; a block std
+      alone has ``K - 1`` degrees of freedom (``(zeta - zeta_true) / std`` is then t-like: RMS sqrt(3) for
+      K = 4), pooled over ``n`` modes ``n (K - 1)``;
+    * the efficient Whittle estimate ``x_W`` of the same record: the difference ``d = x - x_W`` of any
+      consistent estimate ``x`` is uncorrelated with ``x_W`` (Hausman), so ``E (x - x_true)^2 = var(x_W) +
+      E d^2`` and ``e^2 = 1 + mean_r (d_r / s_bound,r)^2``; it includes the estimator's bias, which the
+      blocks do not see, and needs no blocks.
+
+    NaN where the Whittle fit fails.
     """
-    _, s_b, w_b, ok = _whittle_fit(w, lam)[:4]
+    lw, s_b, w_b, ok = _whittle_fit(w, lam)[:4]
     s_b, w_b = np.where(ok, s_b, np.nan), np.where(ok, w_b, np.nan)
-    if blk.shape[0] >= 2:
-        fin = np.isfinite(blk)
-        cnt = fin.sum(axis=0)
-        sig = np.where(fin, -blk.real, 0.0)
+    out = []
+    for part, bound in ((lambda x: -x.real, s_b), (lambda x: x.imag, w_b)):
         with np.errstate(invalid="ignore", divide="ignore"):
-            dev = np.where(fin, sig - sig.sum(axis=0) / cnt, 0.0)
-            r2 = np.sum(dev ** 2, axis=0) / ((cnt - 1) * cnt) / s_b ** 2      # (std(blocks) / sqrt(K) / bound)^2
-        use = np.isfinite(r2) & (cnt >= 2)
-        e = max(1.0, float(np.sqrt(np.mean(r2[use])))) if use.any() else 1.0
-    else:
-        e = 1.0
-    return s_b * e, w_b * e
+            e_h = np.sqrt(1.0 + _pooled(((part(lam) - part(lw)) / bound) ** 2) ** 2)
+        vals = np.where(np.isfinite(blk), part(blk), np.nan)        # a missing block pole is NaN + 0j
+        e_b = _pooled(_block_ratio2(vals, bound)) if blk.shape[0] >= 2 else float("nan")
+        out.append(bound * np.nanmax([1.0, e_h, e_b]))
+    return out[0], out[1]
 
 
 def _est_detector(w: _Work, progress) -> _Estimate:
@@ -510,7 +530,7 @@ def _modes(w: _Work, est: _Estimate, hs_damping: np.ndarray):
         z_std = float(est.s_std[i] / abs(lam[i])) if fisher else float(zb_std[i] * t)
         f_std = float(est.w_std[i] / (2 * np.pi)) if fisher else float(fb_std[i] * t)
         if fisher and name != "whittle" and est.blocks.shape[0] < 2:
-            note = (note + "; " if note else "") + "damping_std: Whittle bound, no blocks to scale it"
+            note = (note + "; " if note else "") + "damping_std: Whittle bound x efficiency vs Whittle (no blocks)"
         elif not fisher and np.isfinite(z_std):
             note = (note + "; " if note else "") + f"damping_std: block std only ({nu} dof)"
         if not np.isfinite(z_std):
