@@ -67,3 +67,25 @@ def test_failed_fit_keeps_start(monkeypatch):
     monkeypatch.setattr(whittle, "fit_window", runaway)
     lam, s_std, _, ok = whittle.whittle_poles(f, P, lam0, FS, passes=1)
     assert not ok.any() and lam[0, 0] == lam0[0] and np.isnan(s_std[0, 0])
+
+
+def test_modal_filter_nulls_neighbours_at_least_noise():
+    """The projection weights of a mode are the minimum-noise weights with w . phi_r = 1 and w . phi_s = 0 for
+    the nulled neighbours (Lagrange: w = N^-1 V^T (V N^-1 V^T)^-1 e_r); a neighbour whose nulling would cost more
+    than 4x the matched filter's noise (nearly collinear shape) is left to the spectral model."""
+    from fsikit.oma.identify import _modal_filter
+    from fsikit.oma.simulate import shear_frame
+
+    _, V = shear_frame(5, 3.0)
+    noise = np.array([1.0, 2.0, 0.5, 3.0, 1.5])
+    w, nulled = _modal_filter(V, noise, 2, [1, 3, 0])
+    assert nulled == [1, 3, 0]
+    np.testing.assert_allclose(V[[2, 1, 3, 0]] @ w, [1, 0, 0, 0], atol=1e-12)
+    rng = np.random.default_rng(0)
+    null = np.linalg.svd(V[[2, 1, 3, 0]])[2][4:]            # the constraint's free direction
+    for _ in range(5):                                       # any other feasible w has more noise
+        other = w + rng.standard_normal() * null[0]
+        assert other @ (noise * other) > w @ (noise * w)
+    near = np.vstack([V[:2], V[0] + 1e-3 * V[1]])           # a shape nearly equal to mode 0's
+    w0, nulled0 = _modal_filter(near, np.ones(5), 0, [2, 1])
+    assert nulled0 == [1] and abs(w0 @ near[0] - 1) < 1e-12
