@@ -148,13 +148,14 @@ def _init_linear(f, fs, P, sig0, om0, nb):
 
 
 def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, background: int = 2,
-               max_iter: int = 100, free: np.ndarray | None = None):
+               max_iter: int = 100, free: np.ndarray | None = None, diag: dict | None = None):
     """Whittle fit of the modal spectrum with poles ``lam0`` [rad/s] to periodograms ``P (B, nk)`` on lines ``f``.
 
     ``free`` (n,) marks the poles that are fitted (default all); the others keep ``lam0`` (their
     residues are still fitted: a neighbouring mode whose peak the window only touches).
     Returns ``(lam (B, n), sigma_std (B, n), omega_std (B, n), converged (B,))`` with the
-    Fisher-information standard errors [1/s, rad/s] (NaN for the fixed poles).
+    Fisher-information standard errors [1/s, rad/s] (NaN for the fixed poles). A ``diag`` dict receives
+    ``ratio = P / S`` of the final model (B, nk): exponential with mean 1 on every line if the model holds.
     """
     P = np.atleast_2d(np.asarray(P, dtype=float))
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
@@ -198,6 +199,8 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
         nu = np.where(acc, np.maximum(nu / 3.0, 1e-12), nu * 10.0)
         converged |= done | (stalled & (np.abs(nll - nllt) < 1e-6 * np.abs(nll)))
         active &= ~done & (nu < 1e10)
+    if diag is not None:
+        diag["ratio"] = Pn / S
     Wj = J / S[:, :, None]
     F = np.einsum("bki,bkj->bij", Wj, Wj)
     with np.errstate(invalid="ignore"):
@@ -264,23 +267,61 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
     good = np.zeros((B, n), dtype=bool)
     for r0 in (range(n) if targets is None else targets):
         sl = window_lines(f, lam0[r0], halfwidth, limits, lam0[~hold[r0]])
-        fk = f[sl]
-        if fk.size < 12:
-            continue
-        near = np.abs(lam0.real) * 6
-        inside = np.union1d(np.flatnonzero((lam0.imag >= 2 * np.pi * fk[0] - near)
-                                           & (lam0.imag <= 2 * np.pi * fk[-1] + near)), [r0])
-        if fk.size < 8 * (4 * inside.size + background):
-            continue
         rows = np.array([r0]) if own_rows else np.arange(B)
-        fi = lam0[inside].imag / (2 * np.pi)
-        seen = (fi >= fk[0]) & (fi <= fk[-1])          # a neighbour's pole is fitted only with its peak inside
-        lam, ss, ws, conv = fit_window(fk, P[rows, sl], fs, lam0[inside], background,
-                                       free=(inside == r0) | (joint & ~hold[r0, inside] & seen))
-        k = int(np.flatnonzero(inside == r0)[0])
+        res = _fit_target(f[sl], P[rows, sl], fs, lam0, r0, background, joint, hold[r0])
+        if res is not None and hold[r0].any():
+            cut = _misfit_cut(f[sl], res[-1], lam0[r0].imag / (2 * np.pi))
+            if cut is not None:         # an unmodelled peak (an undetected mode) in the opened window: leave it out
+                sl = slice(sl.start + cut.start, sl.start + cut.stop)
+                res = _fit_target(f[sl], P[rows, sl], fs, lam0, r0, background, joint, hold[r0])
+        if res is None:
+            continue
+        fk, (lam, ss, ws, conv), k = f[sl], res[0], res[1]
         sig, sig0 = -lam[:, k].real, abs(lam0[r0].real)
         ok = conv & (sig < 5 * sig0) & (sig > sig0 / 5) & np.isfinite(ss[:, k])
         ok &= (lam[:, k].imag >= 2 * np.pi * fk[0]) & (lam[:, k].imag <= 2 * np.pi * fk[-1])
         out[rows[ok], r0], s_std[rows[ok], r0], w_std[rows[ok], r0] = lam[ok, k], ss[ok, k], ws[ok, k]
         good[rows, r0] = ok
     return out, s_std, w_std, good
+
+
+def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r):
+    """One window's fit for target ``r0``: ``((lam, s, w, conv), k, ratio)`` (``k`` its column) or None."""
+    if fk.size < 12:
+        return None
+    near = np.abs(lam0.real) * 6
+    inside = np.union1d(np.flatnonzero((lam0.imag >= 2 * np.pi * fk[0] - near)
+                                       & (lam0.imag <= 2 * np.pi * fk[-1] + near)), [r0])
+    if fk.size < 8 * (4 * inside.size + background):
+        return None
+    fi = lam0[inside].imag / (2 * np.pi)
+    seen = (fi >= fk[0]) & (fi <= fk[-1])          # a neighbour's pole is fitted only with its peak inside
+    diag: dict = {}
+    fit = fit_window(fk, P, fs, lam0[inside], background, free=(inside == r0) | (joint & ~hold_r[inside] & seen),
+                     diag=diag)
+    return fit, int(np.flatnonzero(inside == r0)[0]), diag.get("ratio")
+
+
+def _misfit_cut(fk, ratio, f0, m: int = 16, nsd: float = 6.0):
+    """Sub-slice of the window ``fk`` without its unmodelled peaks, or None when there are none.
+
+    Where the model holds, ``ratio = P / S`` is exponential with mean 1 on every line (independent lines), so
+    its mean over ``m`` lines (and the rows) has the standard deviation ``1 / sqrt(m B)``; a run above
+    ``1 + nsd`` of those is spectral content the model lacks. The window is cut at the nearest such run on
+    each side of the target ``f0`` [Hz] (none is cut when a run covers ``f0``: the target's own peak).
+    """
+    if ratio is None or ratio.shape[1] < 2 * m:
+        return None
+    r = np.mean(ratio, axis=0)
+    c = np.convolve(r, np.ones(m) / m, mode="valid")
+    bad = np.flatnonzero(c > 1 + nsd / np.sqrt(m * ratio.shape[0]))
+    if not bad.size:
+        return None
+    t = int(np.searchsorted(fk, f0))
+    if np.any((bad <= t) & (bad + m > t)):
+        return None
+    below, above = bad[bad + m <= t], bad[bad > t]
+    lo = int(below.max()) + m if below.size else 0
+    hi = int(above.min()) if above.size else fk.size
+    return slice(lo, hi)
+
