@@ -42,9 +42,9 @@ def test_five_mode_frame_default_estimator():
 def test_damping_std_calibrated(estimator):
     """20 noise draws of the frame (300 s, 4 blocks): RMS of (zeta - zeta_true) / damping_std in [0.7, 1.4] for
     every estimator (docs/oma.md, Uncertainty: Whittle Fisher error; the others' Whittle bound x their pooled
-    block efficiency). Measured 1.04 (whittle), 1.08 (halfspectrum), 1.29 (polymax), 1.27 (ssi, automatic
-    orders). SSI runs with max order 16 (what the automatic orders choose on most draws; up to 64 on others,
-    where it also selects spurious poles and takes 15-40 s a draw)."""
+    efficiency, the larger of the block and the Hausman estimate). Measured 1.00 (whittle), 0.95 (halfspectrum),
+    1.01 (polymax), 1.01 (ssi). SSI runs with max order 16 (what the automatic orders choose on most draws; up
+    to 64 on others, where it also selects spurious poles and takes 15-40 s a draw)."""
     fn, _, z = FRAME
     ratios = []
     for seed in range(100, 120):
