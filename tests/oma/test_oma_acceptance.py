@@ -25,10 +25,9 @@ def _auto(**kw):
     return Options(band=None, lags="auto", window="auto", max_order="auto", per_point=False, **kw)
 
 
-@pytest.mark.xfail(reason="measured: all 5 modes found on seeds 1-4, |f error| up to 0.394 % (mode 5, seed 2), RMS "
-                          "damping error / limit 1.76; the Whittle estimate started from the true poles gives the same "
-                          "errors (0.42 %) and Fisher stds of 2.0-2.8x the limit for modes 4-5: the estimate's gap, "
-                          "not the detection's (docs/oma.md); issue 13 open", strict=False)
+@pytest.mark.xfail(reason="detection: PolyMAX misses the 3 Hz mode on seed 4 with one BLAS thread (seeds 5, 8 "
+                          "too); where all 5 are found |f error| <= 0.23 % and damping error / limit RMS 0.54-1.61 "
+                          "per seed (1.20 over seeds 1-4 with all modes found); issue 13 open", strict=False)
 def test_five_mode_frame_default_estimator():
     fn, _, z = FRAME
     lim = 1 / np.sqrt(z * 2 * np.pi * fn * 300.0)
@@ -42,21 +41,25 @@ def test_five_mode_frame_default_estimator():
     assert np.sqrt(np.mean(np.square(norm))) <= 1.4
 
 
-@pytest.mark.xfail(reason="measured 1.48 for whittle (61 of 83 modes with a Fisher std, 20 draws): the "
-                          "neighbouring modes' windows make the Fisher error ~1.5x optimistic; issue 13 open",
-                   strict=False)
-@pytest.mark.parametrize("estimator", ["whittle", "halfspectrum", "polymax"])
+@pytest.mark.parametrize("estimator", ["whittle", "halfspectrum", "polymax", "ssi"])
 def test_damping_std_calibrated(estimator):
-    """20 draws of the frame (150 s each, 4 blocks): the reported damping_std is the scatter."""
+    """20 noise draws of the frame (300 s, 4 blocks): RMS of (zeta - zeta_true) / damping_std in [0.7, 1.4] for
+    every estimator (docs/oma.md, Uncertainty: Whittle Fisher error; the others' Whittle bound x their pooled
+    efficiency, the larger of the block and the Hausman estimate). Measured 1.00 (whittle), 0.95 (halfspectrum),
+    1.01 (polymax), 1.01 (ssi). SSI runs with max order 16 (what the automatic orders choose on most draws; up
+    to 64 on others, where it also selects spurious poles and takes 15-40 s a draw)."""
     fn, _, z = FRAME
     ratios = []
     for seed in range(100, 120):
-        r = identify(_frame(seed, 150.0), 100.0, _auto(estimator=estimator, blocks=4))
+        opts = _auto(estimator=estimator, blocks=4)
+        if estimator == "ssi":
+            opts = Options(**{**opts.__dict__, "max_order": 16})
+        r = identify(_frame(seed), 100.0, opts)
         for m in r.modes:
             k = int(np.argmin(np.abs(fn - m.f_hz)))
             if abs(m.f_hz / fn[k] - 1) < 0.01 and np.isfinite(m.damping_std):
                 ratios.append((m.damping - z[k]) / m.damping_std)
-    assert len(ratios) >= 80
+    assert len(ratios) >= 90
     assert 0.7 <= np.sqrt(np.mean(np.square(ratios))) <= 1.4
 
 
