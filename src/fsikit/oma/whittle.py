@@ -37,6 +37,9 @@ import scipy.fft as sfft
 __all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "window_lines", "whittle_poles"]
 
 
+MIRROR_BANDWIDTHS = 10.0   # a target this close (half-power bandwidths) to its mirror image fs - f: continuous model
+
+
 def periodogram(y: np.ndarray, fs: float, workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """One-sided periodogram ``(f [Hz], P (channels, nf) [unit^2/Hz])`` at resolution fs/N."""
     y = np.asarray(y, dtype=float)
@@ -70,21 +73,30 @@ def fft_lines(y: np.ndarray, fs: float, keep: np.ndarray, workers: int | None = 
     return (out, lev * 2.0 / (fs * n)) if floor else out
 
 
-def _terms(z, th, npole, dt, sig0, om0, deriv: bool):
-    """Basis of the modal spectrum and, with ``deriv``, its derivatives in the pole parameters."""
+def _terms(f, fs, th, npole, sig0, om0, deriv: bool, continuous: bool = False):
+    """Basis of the modal spectrum on lines ``f`` [Hz] and, with ``deriv``, its derivatives in the pole parameters.
+
+    Sampled (default): ``g(mu) = mu / (z - mu)``, ``z = e^{i omega dt}`` (the aliased spectrum of the sampled
+    process). ``continuous``: ``g(lambda) = 1 / (i omega - lambda)``, the continuous-time spectrum of the
+    same correlation ``sum C_r e^{lambda_r t} + conj`` (a record behind an ideal anti-alias filter).
+    """
     u, v = th[:, :npole], th[:, npole:2 * npole]
     sig = sig0 * np.exp(u)
-    mu = np.exp((-sig + 1j * (om0 + v * sig0)) * dt)[:, None, :]          # (B, 1, np)
-    zz = z[None, :, None]
+    lam = (-sig + 1j * (om0 + v * sig0))[:, None, :]                        # (B, 1, np)
+    if continuous:
+        zz, mu, dz = (2j * np.pi * f)[None, :, None], lam, 1.0
+    else:
+        zz, mu, dz = np.exp(2j * np.pi * f / fs)[None, :, None], np.exp(lam / fs), 1.0 / fs
     e1, e2 = 1.0 / (zz - mu), 1.0 / (zz - np.conj(mu))
-    g1, g2 = mu * e1, np.conj(mu) * e2
+    g1, g2 = (e1, e2) if continuous else (mu * e1, np.conj(mu) * e2)
     Ca, Cb = 2 * (g1 + g2).real, -2 * (g1 - g2).imag                       # (B, nk, np)
     if not deriv:
         return Ca, Cb, None
     a, b = th[:, None, 2 * npole:3 * npole], th[:, None, 3 * npole:4 * npole]
-    gp1, gp2 = zz * e1 ** 2, zz * e2 ** 2
+    gp1, gp2 = (e1 ** 2, e2 ** 2) if continuous else (zz * e1 ** 2, zz * e2 ** 2)
+    dmu0 = 1.0 if continuous else mu
     out = []
-    for dmu in (mu * dt * -sig[:, None, :], mu * dt * 1j * sig0):        # d mu / du, d mu / dv
+    for dmu in (dmu0 * dz * -sig[:, None, :], dmu0 * dz * 1j * sig0):     # d mu / du, d mu / dv
         h1, h2 = gp1 * dmu, gp2 * np.conj(dmu)
         out.append(2 * (a * (h1 + h2) + 1j * b * (h1 - h2)).real)
     return Ca, Cb, out
@@ -105,12 +117,11 @@ def _xgrid(f):
     return (f - c) / h
 
 
-def _evaluate(f, fs, th, sig0, om0, deriv=False):
+def _evaluate(f, fs, th, sig0, om0, deriv=False, continuous=False):
     npole = sig0.size
-    z = np.exp(2j * np.pi * f / fs)
     x = _xgrid(f)
-    Ca, Cb, d = _terms(z, th, npole, 1.0 / fs, sig0, om0, deriv)
-    X = _powers(x, th.shape[1] - 4 * npole)
+    Ca, Cb, d = _terms(f, fs, th, npole, sig0, om0, deriv, continuous)
+    X = _background(f, fs, x, th.shape[1] - 4 * npole, sig0, om0, continuous)
     S = (np.einsum("bkp,bp->bk", Ca, th[:, 2 * npole:3 * npole])
          + np.einsum("bkp,bp->bk", Cb, th[:, 3 * npole:4 * npole]) + th[:, 4 * npole:] @ X.T)
     if not deriv:
@@ -124,13 +135,26 @@ def _powers(x, nb):
     return np.stack([x ** j for j in range(nb)], axis=1)
 
 
-def _init_linear(f, fs, P, sig0, om0, nb):
+def _background(f, fs, x, nb, sig0, om0, continuous):
+    """Background basis (``nb`` columns): ``1, x, x^2 ..`` and, for the ``continuous`` model, last the
+    continuous-time terms (:func:`_terms`) of the mirror image ``-sigma + i (omega_s - omega)`` of the start
+    pole nearest the Nyquist frequency, with a free residue: the alias band folded onto the window when the
+    record has one (the sampled process), nothing behind an ideal anti-alias filter; smooth in the window
+    (the other images are farther and smoother: the polynomial takes them), its pole is not fitted."""
+    if not continuous:
+        return _powers(x, nb)
+    k = int(np.argmax(om0))
+    Ca, Cb, _ = _terms(f, fs, np.zeros((1, 4)), 1, sig0[k:k + 1], 2 * np.pi * fs - om0[k:k + 1], False, True)
+    return np.concatenate([_powers(x, nb - 2), Ca[0], Cb[0]], axis=1)
+
+
+def _init_linear(f, fs, P, sig0, om0, nb, continuous=False):
     """Residues and background for the start poles: iteratively re-weighted least squares on ``P``."""
     B, nk = P.shape
     npole = sig0.size
     th = np.zeros((B, 4 * npole + nb))
-    Ca, Cb, _ = _terms(np.exp(2j * np.pi * f / fs), th, npole, 1.0 / fs, sig0, om0, False)
-    X = _powers(_xgrid(f), nb)
+    Ca, Cb, _ = _terms(f, fs, th, npole, sig0, om0, False, continuous)
+    X = _background(f, fs, _xgrid(f), nb, sig0, om0, continuous)
     C = np.concatenate([Ca, Cb, np.broadcast_to(X, (B,) + X.shape)], axis=2)
     W = np.full((B, nk), 1.0)
     pm = P.mean(axis=1, keepdims=True)
@@ -148,14 +172,18 @@ def _init_linear(f, fs, P, sig0, om0, nb):
 
 
 def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, background: int = 2,
-               max_iter: int = 100, free: np.ndarray | None = None, diag: dict | None = None):
+               max_iter: int = 100, free: np.ndarray | None = None, diag: dict | None = None,
+               continuous: bool = False):
     """Whittle fit of the modal spectrum with poles ``lam0`` [rad/s] to periodograms ``P (B, nk)`` on lines ``f``.
 
     ``free`` (n,) marks the poles that are fitted (default all); the others keep ``lam0`` (their
     residues are still fitted: a neighbouring mode whose peak the window only touches).
     Returns ``(lam (B, n), sigma_std (B, n), omega_std (B, n), converged (B,))`` with the
     Fisher-information standard errors [1/s, rad/s] (NaN for the fixed poles). A ``diag`` dict receives
-    ``ratio = P / S`` of the final model (B, nk): exponential with mean 1 on every line if the model holds.
+    ``ratio = P / S`` of the final model (B, nk): exponential with mean 1 on every line if the model holds, and
+    ``nll`` (B,), the negative log-likelihood of ``P / mean(P)``. ``continuous``: the continuous-time model
+    (:func:`_terms`) instead of the sampled one, with the poles' mirror images as free background
+    (:func:`_background`): right for a sampled record and for one behind an anti-alias filter.
     """
     P = np.atleast_2d(np.asarray(P, dtype=float))
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
@@ -163,10 +191,10 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     n = lam0.size
     scale = P.mean(axis=1, keepdims=True)
     Pn = P / scale
-    th = _init_linear(f, fs, Pn, sig0, om0, background)
+    th = _init_linear(f, fs, Pn, sig0, om0, background + (2 if continuous else 0), continuous)
     free = np.ones(n, dtype=bool) if free is None else np.asarray(free, dtype=bool)
     cols = np.concatenate([np.flatnonzero(free), n + np.flatnonzero(free), np.arange(2 * n, th.shape[1])])
-    S, J = _evaluate(f, fs, th, sig0, om0, deriv=True)
+    S, J = _evaluate(f, fs, th, sig0, om0, deriv=True, continuous=continuous)
     J = J[:, :, cols]
     nll = np.sum(np.log(S) + Pn / S, axis=1)
     nu = np.full(P.shape[0], 1e-3)
@@ -185,7 +213,7 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
         step[~active] = 0.0
         trial = th + step
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            St, Jt = _evaluate(f, fs, trial, sig0, om0, deriv=True)
+            St, Jt = _evaluate(f, fs, trial, sig0, om0, deriv=True, continuous=continuous)
             Jt = Jt[:, :, cols]
             ok = np.all(St > 0, axis=1) & np.all(np.abs(trial[:, :n]) < np.log(20.0), axis=1)
             nllt = np.where(ok, np.sum(np.log(np.where(St > 0, St, 1.0)) + Pn / np.where(St > 0, St, 1.0), axis=1),
@@ -200,7 +228,7 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
         converged |= done | (stalled & (np.abs(nll - nllt) < 1e-6 * np.abs(nll)))
         active &= ~done & (nu < 1e10)
     if diag is not None:
-        diag["ratio"] = Pn / S
+        diag["ratio"], diag["nll"] = Pn / S, nll
     Wj = J / S[:, :, None]
     F = np.einsum("bki,bkj->bij", Wj, Wj)
     with np.errstate(invalid="ignore"):
@@ -296,9 +324,10 @@ def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r):
         return None
     fi = lam0[inside].imag / (2 * np.pi)
     seen = (fi >= fk[0]) & (fi <= fk[-1])          # a neighbour's pole is fitted only with its peak inside
+    free = (inside == r0) | (joint & ~hold_r[inside] & seen)
     diag: dict = {}
-    fit = fit_window(fk, P, fs, lam0[inside], background, free=(inside == r0) | (joint & ~hold_r[inside] & seen),
-                     diag=diag)
+    near_nyquist = fs - lam0[r0].imag / np.pi <= MIRROR_BANDWIDTHS * abs(lam0[r0].real) / np.pi
+    fit = fit_window(fk, P, fs, lam0[inside], background, free=free, diag=diag, continuous=near_nyquist)
     return fit, int(np.flatnonzero(inside == r0)[0]), diag.get("ratio")
 
 
