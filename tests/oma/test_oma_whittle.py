@@ -89,3 +89,25 @@ def test_modal_filter_nulls_neighbours_at_least_noise():
     near = np.vstack([V[:2], V[0] + 1e-3 * V[1]])           # a shape nearly equal to mode 0's
     w0, nulled0 = _modal_filter(near, np.ones(5), 0, [2, 1])
     assert nulled0 == [1] and abs(w0 @ near[0] - 1) < 1e-12
+
+
+@pytest.mark.parametrize("kind, aliases", [("acceleration", 0), ("displacement", 8)])
+def test_mode_near_nyquist_unbiased(kind, aliases):
+    """A 4.5 % mode at 0.9 x Nyquist (5.4 Hz at 12 Hz, 600 s, 8 draws): its mirror image fs - f is 2.5
+    half-power bandwidths away. Behind an ideal anti-alias filter (acceleration, as a DAQ records) the sampled
+    (aliased) model put the frequency at -1.31 % (16 draws; scatter of that mean 0.06 %) and (zeta - zeta_true)
+    / std at RMS 1.64; the continuous-time model with the image as free background gives -0.04 % and 1.01, and
+    stays unbiased on the truly sampled (aliased) record (0.00 %, RMS 0.92)."""
+    fs, fn, z = 12.0, 5.4, 0.045
+    lam = true_poles([fn], [z])
+    df, ratio = [], []
+    for seed in range(8):
+        y = modal_record([fn], [z], [[1.0]], fs, 600.0, 0.1, kind, seed, aliases=aliases)
+        f, P = whittle.periodogram(y, fs)
+        got, s_std, _, ok = whittle.whittle_poles(f, P, lam * 1.003 + 0.2 * lam.real, fs)
+        assert ok.all()
+        g = got[0, 0]
+        df.append(abs(g) / (2 * np.pi) / fn - 1)
+        ratio.append((-g.real / abs(g) - z) / (s_std[0, 0] / abs(g)))
+    assert abs(np.mean(df)) < 1.5e-3
+    assert 0.6 < np.sqrt(np.mean(np.square(ratio))) < 1.5
