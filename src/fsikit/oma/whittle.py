@@ -37,7 +37,9 @@ import scipy.fft as sfft
 __all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "window_lines", "whittle_poles"]
 
 
-MIRROR_BANDWIDTHS = 10.0   # a target this close (half-power bandwidths) to its mirror image fs - f: continuous model
+# A target this close (half-power bandwidths sigma / pi) to its mirror image fs - f is fitted with the continuous-time
+# model and the image as free background (``model="image"``): right whether or not the record was anti-alias filtered.
+MIRROR_BANDWIDTHS = 10.0
 
 
 def periodogram(y: np.ndarray, fs: float, workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -117,11 +119,11 @@ def _xgrid(f):
     return (f - c) / h
 
 
-def _evaluate(f, fs, th, sig0, om0, deriv=False, continuous=False):
+def _evaluate(f, fs, th, sig0, om0, deriv=False, model="sampled"):
     npole = sig0.size
     x = _xgrid(f)
-    Ca, Cb, d = _terms(f, fs, th, npole, sig0, om0, deriv, continuous)
-    X = _background(f, fs, x, th.shape[1] - 4 * npole, sig0, om0, continuous)
+    Ca, Cb, d = _terms(f, fs, th, npole, sig0, om0, deriv, model != "sampled")
+    X = _background(f, fs, x, th.shape[1] - 4 * npole, sig0, om0, model == "image")
     S = (np.einsum("bkp,bp->bk", Ca, th[:, 2 * npole:3 * npole])
          + np.einsum("bkp,bp->bk", Cb, th[:, 3 * npole:4 * npole]) + th[:, 4 * npole:] @ X.T)
     if not deriv:
@@ -135,26 +137,26 @@ def _powers(x, nb):
     return np.stack([x ** j for j in range(nb)], axis=1)
 
 
-def _background(f, fs, x, nb, sig0, om0, continuous):
-    """Background basis (``nb`` columns): ``1, x, x^2 ..`` and, for the ``continuous`` model, last the
+def _background(f, fs, x, nb, sig0, om0, image):
+    """Background basis (``nb`` columns): ``1, x, x^2 ..`` and, with ``image``, last the
     continuous-time terms (:func:`_terms`) of the mirror image ``-sigma + i (omega_s - omega)`` of the start
     pole nearest the Nyquist frequency, with a free residue: the alias band folded onto the window when the
     record has one (the sampled process), nothing behind an ideal anti-alias filter; smooth in the window
     (the other images are farther and smoother: the polynomial takes them), its pole is not fitted."""
-    if not continuous:
+    if not image:
         return _powers(x, nb)
     k = int(np.argmax(om0))
     Ca, Cb, _ = _terms(f, fs, np.zeros((1, 4)), 1, sig0[k:k + 1], 2 * np.pi * fs - om0[k:k + 1], False, True)
     return np.concatenate([_powers(x, nb - 2), Ca[0], Cb[0]], axis=1)
 
 
-def _init_linear(f, fs, P, sig0, om0, nb, continuous=False):
+def _init_linear(f, fs, P, sig0, om0, nb, model="sampled"):
     """Residues and background for the start poles: iteratively re-weighted least squares on ``P``."""
     B, nk = P.shape
     npole = sig0.size
     th = np.zeros((B, 4 * npole + nb))
-    Ca, Cb, _ = _terms(f, fs, th, npole, sig0, om0, False, continuous)
-    X = _background(f, fs, _xgrid(f), nb, sig0, om0, continuous)
+    Ca, Cb, _ = _terms(f, fs, th, npole, sig0, om0, False, model != "sampled")
+    X = _background(f, fs, _xgrid(f), nb, sig0, om0, model == "image")
     C = np.concatenate([Ca, Cb, np.broadcast_to(X, (B,) + X.shape)], axis=2)
     W = np.full((B, nk), 1.0)
     pm = P.mean(axis=1, keepdims=True)
@@ -173,7 +175,7 @@ def _init_linear(f, fs, P, sig0, om0, nb, continuous=False):
 
 def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, background: int = 2,
                max_iter: int = 100, free: np.ndarray | None = None, diag: dict | None = None,
-               continuous: bool = False):
+               model: str = "sampled"):
     """Whittle fit of the modal spectrum with poles ``lam0`` [rad/s] to periodograms ``P (B, nk)`` on lines ``f``.
 
     ``free`` (n,) marks the poles that are fitted (default all); the others keep ``lam0`` (their
@@ -181,9 +183,10 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     Returns ``(lam (B, n), sigma_std (B, n), omega_std (B, n), converged (B,))`` with the
     Fisher-information standard errors [1/s, rad/s] (NaN for the fixed poles). A ``diag`` dict receives
     ``ratio = P / S`` of the final model (B, nk): exponential with mean 1 on every line if the model holds, and
-    ``nll`` (B,), the negative log-likelihood of ``P / mean(P)``. ``continuous``: the continuous-time model
-    (:func:`_terms`) instead of the sampled one, with the poles' mirror images as free background
-    (:func:`_background`): right for a sampled record and for one behind an anti-alias filter.
+    ``nll`` (B,), the negative log-likelihood of ``P / mean(P)``. ``model``: ``"sampled"`` (the aliased spectrum
+    of the module docstring), ``"continuous"`` (the continuous-time spectrum, :func:`_terms`: a record behind an
+    ideal anti-alias filter) or ``"image"`` (continuous, plus the mirror image of the pole nearest Nyquist as free
+    background, :func:`_background`: right for both).
     """
     P = np.atleast_2d(np.asarray(P, dtype=float))
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
@@ -191,10 +194,10 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     n = lam0.size
     scale = P.mean(axis=1, keepdims=True)
     Pn = P / scale
-    th = _init_linear(f, fs, Pn, sig0, om0, background + (2 if continuous else 0), continuous)
+    th = _init_linear(f, fs, Pn, sig0, om0, background + (2 if model == "image" else 0), model)
     free = np.ones(n, dtype=bool) if free is None else np.asarray(free, dtype=bool)
     cols = np.concatenate([np.flatnonzero(free), n + np.flatnonzero(free), np.arange(2 * n, th.shape[1])])
-    S, J = _evaluate(f, fs, th, sig0, om0, deriv=True, continuous=continuous)
+    S, J = _evaluate(f, fs, th, sig0, om0, deriv=True, model=model)
     J = J[:, :, cols]
     nll = np.sum(np.log(S) + Pn / S, axis=1)
     nu = np.full(P.shape[0], 1e-3)
@@ -213,7 +216,7 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
         step[~active] = 0.0
         trial = th + step
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            St, Jt = _evaluate(f, fs, trial, sig0, om0, deriv=True, continuous=continuous)
+            St, Jt = _evaluate(f, fs, trial, sig0, om0, deriv=True, model=model)
             Jt = Jt[:, :, cols]
             ok = np.all(St > 0, axis=1) & np.all(np.abs(trial[:, :n]) < np.log(20.0), axis=1)
             nllt = np.where(ok, np.sum(np.log(np.where(St > 0, St, 1.0)) + Pn / np.where(St > 0, St, 1.0), axis=1),
@@ -327,7 +330,8 @@ def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r):
     free = (inside == r0) | (joint & ~hold_r[inside] & seen)
     diag: dict = {}
     near_nyquist = fs - lam0[r0].imag / np.pi <= MIRROR_BANDWIDTHS * abs(lam0[r0].real) / np.pi
-    fit = fit_window(fk, P, fs, lam0[inside], background, free=free, diag=diag, continuous=near_nyquist)
+    fit = fit_window(fk, P, fs, lam0[inside], background, free=free, diag=diag,
+                     model="image" if near_nyquist else "sampled")
     return fit, int(np.flatnonzero(inside == r0)[0]), diag.get("ratio")
 
 
