@@ -91,16 +91,20 @@ def test_modal_filter_nulls_neighbours_at_least_noise():
     assert nulled0 == [1] and abs(w0 @ near[0] - 1) < 1e-12
 
 
-@pytest.mark.parametrize("kind, aliases", [("acceleration", 0), ("displacement", 8)])
-def test_mode_near_nyquist_unbiased(kind, aliases):
-    """A 4.5 % mode at 0.9 x Nyquist (5.4 Hz at 12 Hz, 600 s, 8 draws): its mirror image fs - f is 2.5
-    half-power bandwidths away. Behind an ideal anti-alias filter (acceleration, as a DAQ records) the sampled
-    (aliased) model put the frequency at -1.31 % (16 draws; scatter of that mean 0.06 %) and (zeta - zeta_true)
-    / std at RMS 1.64; the continuous-time model with the image as free background gives -0.04 % and 1.01, and
-    stays unbiased on the truly sampled (aliased) record (0.00 %, RMS 0.92)."""
-    fs, fn, z = 12.0, 5.4, 0.045
+@pytest.mark.parametrize("fn, z, kind, aliases, dz_max", [(5.4, 0.045, "acceleration", 0, 1.0),
+                                                      (5.4, 0.045, "displacement", 8, 1.0),
+                                                      (4.0, 0.02, "acceleration", 0, 0.025)])
+def test_mode_near_nyquist_unbiased(fn, z, kind, aliases, dz_max):
+    """Modes near Nyquist (12 Hz sampling, 600 s, 8 draws). A 4.5 % mode at 0.9 x Nyquist, its mirror image
+    fs - f 2.5 half-power bandwidths away: behind an ideal anti-alias filter (acceleration, as a DAQ records) the
+    sampled (aliased) model put the frequency at -1.31 % (16 draws; scatter of that mean 0.06 %) and (zeta -
+    zeta_true) / std at RMS 1.64; the continuous-time model with the image as free background gives -0.04 % and
+    1.01, and stays unbiased on the truly sampled (aliased) record (0.00 %, RMS 0.92). A 2 % mode at 4 Hz, 25
+    bandwidths from its image: the sampled model gave -5.1 % in damping (scatter of the mean 1.2 %), the
+    continuous one +0.1 %."""
+    fs = 12.0
     lam = true_poles([fn], [z])
-    df, ratio = [], []
+    df, dz, ratio = [], [], []
     for seed in range(8):
         y = modal_record([fn], [z], [[1.0]], fs, 600.0, 0.1, kind, seed, aliases=aliases)
         f, P = whittle.periodogram(y, fs)
@@ -108,6 +112,8 @@ def test_mode_near_nyquist_unbiased(kind, aliases):
         assert ok.all()
         g = got[0, 0]
         df.append(abs(g) / (2 * np.pi) / fn - 1)
+        dz.append(-g.real / abs(g) / z - 1)
         ratio.append((-g.real / abs(g) - z) / (s_std[0, 0] / abs(g)))
     assert abs(np.mean(df)) < 1.5e-3
+    assert abs(np.mean(dz)) < dz_max, np.mean(dz)
     assert 0.6 < np.sqrt(np.mean(np.square(ratio))) < 1.5

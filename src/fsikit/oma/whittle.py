@@ -39,7 +39,9 @@ __all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "window_l
 
 # A target this close (half-power bandwidths sigma / pi) to its mirror image fs - f is fitted with the continuous-time
 # model and the image as free background (``model="image"``): right whether or not the record was anti-alias filtered.
-MIRROR_BANDWIDTHS = 10.0
+# The sampled model on an anti-alias filtered record: -1.3 % in f at 2.5 bandwidths, -10.5 % in damping at 12,
+# -5 % at 25 (tests/oma/test_oma_whittle.py::test_mode_near_nyquist_unbiased).
+MIRROR_BANDWIDTHS = 40.0
 
 
 def periodogram(y: np.ndarray, fs: float, workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
