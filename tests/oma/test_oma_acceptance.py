@@ -136,14 +136,31 @@ def test_noisy_frame_displacement_modes_above_the_noise(reading, order):
     assert np.all(found[snr >= 5]), snr[~found]
 
 
-@pytest.mark.xfail(reason="measured (docs/oma.md): acceleration, all modes found, |f error| up to 0.28-1.75 % "
-                          "(4.5 % mode) and RMS damping error / limit 1.8-2.7 per configuration; with the true "
-                          "poles as start the Whittle estimate gives the same errors and its Fisher std is 2-7x "
-                          "the limit for the modes near the noise: the limit 1/sqrt(sigma T) assumes no noise. "
-                          "Displacement: modes below the noise floor are not found. Issue 13 open", strict=False)
-@pytest.mark.parametrize("kind", ["acceleration", "displacement"])
-@pytest.mark.parametrize("order", ORDERS)
-@pytest.mark.parametrize("reading", READINGS)
+# Measured (seeds 1-3, docs/oma.md "The 60 %-noise frame"): RMS damping error / limit, max |f error|, and the
+# Cramer-Rao bound of the whole 5-channel periodogram matrix (true shapes, all parameters free, whole band): RMS
+# over the modes of its damping std / limit and its largest frequency std. The bound does not meet the criteria
+# where it is >= 1.4 or its f std is comparable to 0.3 %: out of reach for any estimator on these records.
+_NOISY_XFAIL = {
+    ("fs12", "increasing", "acceleration"): "RMS 2.18, |f error| <= 1.58 % (4.5 % mode at 0.9 x Nyquist, Fisher "
+    "std 3.6-3.9 x limit with its mirror image free); the bound's RMS is itself 1.42",
+    ("fs12", "shuffled", "acceleration"): "RMS 1.53, |f error| <= 0.54 % (3 % mode at 0.8 Hz: its frequency std "
+    "at the bound is 0.30 %, so < 0.3 % on 3 seeds has probability ~0.3); bound RMS 1.36",
+    ("f5_12", "increasing", "acceleration"): "RMS 1.33 (met), |f error| <= 0.45 % (4.5 % mode at 12 Hz; its f "
+    "std is 0.10 % at the bound, 0.19 % over 9 seeds of this estimate: the free residue phase and background)",
+    ("f5_12", "shuffled", "acceleration"): "RMS 1.54, |f error| <= 0.34 % (4.5 % mode at 8.2 Hz); bound RMS 1.24",
+    ("fs12", "increasing", "displacement"): "the 3 % and 4.5 % modes (and the 2 % one on seed 1) are not found: "
+    "peak/noise < 1 in every channel",
+    ("fs12", "shuffled", "displacement"): "the 4.5 % mode at 3.7 Hz and the 2 % one at 5.4 Hz are not found "
+    "(peak/noise < 1)",
+    ("f5_12", "increasing", "displacement"): "the 3 % and 4.5 % modes are not found (peak/noise < 1)",
+    ("f5_12", "shuffled", "displacement"): "all found, |f error| <= 0.49 %, RMS 3.38: the 4.5 % mode at 8.2 Hz "
+    "and the 2 % one at 12 Hz lie at the noise floor (Fisher std 3.8-5.3 x the limit)",
+}
+
+
+@pytest.mark.parametrize("reading, order, kind", [
+    pytest.param(*key, marks=pytest.mark.xfail(reason=why + "; issue 13 open", strict=False))
+    for key, why in _NOISY_XFAIL.items()])
 def test_noisy_frame_issue_acceptance(reading, order, kind):
     """Issue 13's criterion on the 60 %-noise frame: every mode found, none spurious, |f error| < 0.3 %, and
     the RMS over the modes of (zeta - zeta_true) / (zeta_true / sqrt(sigma T)) <= 1.4, averaged over seeds:
@@ -180,3 +197,43 @@ def test_ssi_shear_frame_all_references():
         assert f.size == 5, (seed, f)
         assert np.all(np.abs(f / fn - 1) < 4e-3), (seed, f / fn - 1)
         assert np.all(np.abs(np.array([m.damping for m in r.modes]) / SHEAR_ZETA - 1) < 0.3)
+
+
+def _frame_bound(reading, order):
+    """Cramer-Rao bound of the 60 %-noise acceleration frame from its whole 5-channel periodogram matrix (complex
+    Wishart lines, S_k = sum_r phi_r phi_r^T q_r |omega^2 H_r|^2 + diag(n), true shapes; decay rates, frequencies,
+    modal amplitudes and the 5 noise levels free): ``(std(sigma) sqrt(sigma T) / sigma, std(omega) / omega)``."""
+    fs, f1 = READINGS[reading]
+    fn, Phi = shear_frame(5, f1)
+    z = SPREAD[ORDERS[order]]
+    w = 2 * np.pi * np.arange(1, int(T_NOISY * fs / 2)) / T_NOISY
+    sig, om = z * 2 * np.pi * fn, 2 * np.pi * fn * np.sqrt(1 - z ** 2)
+
+    def spectrum(p):
+        lam = -p[:5] + 1j * p[5:10]
+        h = np.abs(w[:, None] ** 2 / ((1j * w[:, None] - lam) * (1j * w[:, None] - np.conj(lam)))) ** 2
+        return np.einsum("kr,ro,rp->kop", h * np.exp(p[10:15]), Phi, Phi) + np.diag(np.exp(p[15:]))[None]
+
+    clean = np.diagonal(spectrum(np.r_[sig, om, np.zeros(5), np.full(5, -np.inf)]), axis1=1, axis2=2)
+    p0 = np.r_[sig, om, np.zeros(5), np.log(0.36 * clean.mean(axis=0))]      # white noise, 0.6 x each channel's std
+    S = spectrum(p0)
+    Si = np.linalg.inv(S)
+    steps = 1e-6 * np.maximum(np.abs(p0), 1e-3)
+    dS = np.array([(spectrum(p0 + np.eye(20)[i] * steps[i]) - spectrum(p0 - np.eye(20)[i] * steps[i])) / (2 * steps[i])
+                   for i in range(20)])
+    A = np.einsum("kab,ikbc->ikac", Si, dS)
+    cov = np.linalg.inv(np.einsum("ikab,jkba->ij", A, A))
+    return np.sqrt(np.diag(cov)[:5]) / sig * np.sqrt(sig * T_NOISY), np.sqrt(np.diag(cov)[5:10]) / om
+
+
+def test_noisy_frame_bound_out_of_reach():
+    """Why the 60 %-noise frame sampled at 12 Hz cannot meet issue 13's criteria whatever the estimator: at the
+    Cramer-Rao bound of all channels' periodogram matrix the RMS over the modes of std(zeta) / (zeta / sqrt(sigma
+    T)) is 1.42 (increasing damping), and the 3 % mode at 0.8 Hz (shuffled) has a frequency std of 0.30 %, the
+    size of the 0.3 % tolerance. The modes up to 12 Hz (fs 40 Hz) are within reach: bound RMS 1.22 / 1.24.
+    The limit 1/sqrt(sigma T) is that of a noise-free record."""
+    rms = {k: float(np.sqrt(np.mean(_frame_bound(*k)[0] ** 2))) for k in
+           [("fs12", "increasing"), ("fs12", "shuffled"), ("f5_12", "increasing"), ("f5_12", "shuffled")]}
+    assert rms[("fs12", "increasing")] > 1.4, rms
+    assert max(rms[("f5_12", "increasing")], rms[("f5_12", "shuffled")]) < 1.3, rms
+    assert _frame_bound("fs12", "shuffled")[1][0] > 2.5e-3

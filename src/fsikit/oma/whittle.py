@@ -17,7 +17,9 @@ input's direct feed-through only change ``R_0``). Its spectrum is therefore exac
 
 (``theta = omega dt``): the pole-residue model with the conjugate poles, which stays exact at any
 damping and any sampling rate. Symmetric Lorentzians (the model of earlier versions) are its
-lightly damped limit and are biased by several % at percent-level damping. Each fit covers
+lightly damped limit and are biased by several % at percent-level damping. Near the Nyquist frequency the
+sampled model assumes the alias band folded in, which an anti-alias filtered record lacks: there the fit uses
+the continuous-time spectrum with the mirror image as free background (``MIRROR_BANDWIDTHS``). Each fit covers
 ``+- halfwidth`` half-power bandwidths around its target pole, holds every other pole inside
 that window (neighbouring modes) and a linear background for the modes outside it (a wider
 window pins down the residue from the tails, and so the decay rate from the peak: on the virtual
