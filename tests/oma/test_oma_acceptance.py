@@ -148,13 +148,13 @@ _NOISY_XFAIL = {
     ("f5_12", "increasing", "acceleration"): "RMS 1.33 (met), |f error| <= 0.45 % (4.5 % mode at 12 Hz; its f "
     "std is 0.10 % at the bound, 0.19 % over 9 seeds of this estimate: the free residue phase and background)",
     ("f5_12", "shuffled", "acceleration"): "RMS 1.54, |f error| <= 0.34 % (4.5 % mode at 8.2 Hz); bound RMS 1.24",
-    ("fs12", "increasing", "displacement"): "the 3 % and 4.5 % modes (and the 2 % one on seed 1) are not found: "
-    "peak/noise < 1 in every channel",
+    ("fs12", "increasing", "displacement"): "the 3 % and 4.5 % modes are not found (peak/noise "
+    "0.03-0.31 in the best channel), nor the 2 % one on seed 3 (3.4)",
     ("fs12", "shuffled", "displacement"): "the 4.5 % mode at 3.7 Hz and the 2 % one at 5.4 Hz are not found "
-    "(peak/noise < 1)",
-    ("f5_12", "increasing", "displacement"): "the 3 % and 4.5 % modes are not found (peak/noise < 1)",
+    "(peak/noise 0.32-1.65)",
+    ("f5_12", "increasing", "displacement"): "the 3 % and 4.5 % modes are not found (peak/noise 0.06-0.72)",
     ("f5_12", "shuffled", "displacement"): "all found, |f error| <= 0.49 %, RMS 3.38: the 4.5 % mode at 8.2 Hz "
-    "and the 2 % one at 12 Hz lie at the noise floor (Fisher std 3.8-5.3 x the limit)",
+    "and the 2 % one at 12 Hz lie at the noise floor (peak/noise 0.56-0.72, Fisher std 3.8-5.3 x the limit)",
 }
 
 
