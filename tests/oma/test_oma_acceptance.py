@@ -25,14 +25,14 @@ def _auto(**kw):
     return Options(band=None, lags="auto", window="auto", max_order="auto", per_point=False, **kw)
 
 
-@pytest.mark.xfail(reason="detection: PolyMAX misses the 3 Hz mode on seed 4 with one BLAS thread (seeds 5, 8 "
-                          "too); where all 5 are found |f error| <= 0.23 % and damping error / limit RMS 0.54-1.61 "
-                          "per seed (1.20 over seeds 1-4 with all modes found); issue 13 open", strict=False)
 def test_five_mode_frame_default_estimator():
+    """Issue 13 on the 5-mode 2 % frame, seeds 1-10: all 5 modes on every seed, |f error| < 0.3 % (measured
+    <= 0.23 %), RMS damping error / limit pooled over the seeds <= 1.4 (measured 1.30; per seed 0.54-1.60:
+    one 5-mode RMS scatters by about +-30 %)."""
     fn, _, z = FRAME
     lim = 1 / np.sqrt(z * 2 * np.pi * fn * 300.0)
     norm = []
-    for seed in range(1, 5):
+    for seed in range(1, 11):
         r = identify(_frame(seed), 100.0, _auto(blocks=0))
         assert len(r.modes) == 5, [m.f_hz for m in r.modes]
         f = np.array([m.f_hz for m in r.modes])
