@@ -14,7 +14,11 @@ Prints, in one process:
 - the same record through the peers that install (sdypy-ema LSCF, pyOMA-2 pLSCF and SSIcov):
   error and wall time of each. Peers are benchmark-only dependencies, never imported by fsikit;
 - with --seeds N [--seed-duration 20] [--seeds-only]: RMS damping errors over seeds 1..N of fsikit's
-  estimators and the fast peers (sdypy-ema LSCF, pyoma-toolbox SSIcovRef) on the same records.
+  estimators and the fast peers (sdypy-ema LSCF, pyoma-toolbox SSIcovRef) on the same records, with the
+  standard error of each RMS; ``--auto`` uses the automatic settings instead of issue 4's, ``--records DIR``
+  caches the simulated records (``seedN.npy``/``.json``: another checkout's interpreter running this file reads
+  the same records), ``--errors-out FILE`` writes the default estimator's errors per seed, and
+  ``--paired A.json B.json`` compares two such files seed by seed (paired differences with standard errors).
 """
 
 from __future__ import annotations
@@ -221,11 +225,19 @@ def main() -> None:
     ap.add_argument("--peer-timeout", type=float, default=240.0)
     ap.add_argument("--seed-duration", type=float, default=60.0, help="record length of the seed study [s]")
     ap.add_argument("--seeds-only", action="store_true", help="skip the single-seed run")
+    ap.add_argument("--first-seed", type=int, default=1, help="seed study: seeds FIRST..FIRST+N-1")
+    ap.add_argument("--auto", action="store_true", help="seed study: automatic lags, window and orders")
+    ap.add_argument("--records", help="seed study: cache of the simulated records (seedN.npy / .json)")
+    ap.add_argument("--errors-out", help="seed study: write the default estimator's errors per seed (JSON)")
+    ap.add_argument("--paired", nargs=2, metavar=("A.json", "B.json"), help="compare two --errors-out files")
     ap.add_argument("--peer", help=argparse.SUPPRESS)
     ap.add_argument("--data", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.peer:
         _run_peer(a.peer, a.data)
+        return
+    if a.paired:
+        paired(*a.paired)
         return
     if a.frames:
         with blas_threads(1):          # as the command line runs (fsikit.linalg)
@@ -305,8 +317,43 @@ def _peer_result(peer: str, data: Path, timeout: float):
     return d["secs"], [tuple(x) for x in d["found"]]
 
 
+def _seed_record(case, T: float, s: int, records: str | None):
+    """The virtual S15 record of seed ``s`` (7 points, SNR 40 dB): ``(y, fs, truth)``, cached in ``records``."""
+    import json
+
+    if records:
+        base = Path(records) / f"seed{s}"
+        if base.with_suffix(".json").exists():
+            meta = json.loads(base.with_suffix(".json").read_text())
+            if meta["duration"] == T:
+                return np.load(base.with_suffix(".npy")), meta["fs"], meta["truth"]
+    vs = simulate(case, T, 51200.0, 7, 40.0, s)
+    truth = [{"f_hz": float(m["f_hz"]), "damping": float(m["damping"])} for m in vs.modes
+             if BAND[0] <= m["f_hz"] <= BAND[1]]
+    if records:
+        Path(records).mkdir(parents=True, exist_ok=True)
+        np.save(base.with_suffix(".npy"), vs.y)
+        base.with_suffix(".json").write_text(json.dumps({"fs": vs.fs, "duration": T, "truth": truth}))
+    return vs.y, vs.fs, truth
+
+
+def _rms_se(e: np.ndarray) -> tuple[float, float]:
+    """RMS of the errors ``e`` and its standard error (delta method on the mean square)."""
+    e = e[np.isfinite(e)]
+    r = float(np.sqrt(np.mean(e ** 2)))
+    return r, float(np.std(e ** 2, ddof=1) / np.sqrt(e.size) / (2 * r)) if e.size > 1 else np.nan
+
+
+def _seed_options(a) -> Options:
+    """The seed study's settings: issue 4's (102400 lags, exp:0.01, orders 1..64) or the automatic ones."""
+    if a.auto:
+        return Options(band=BAND, lags="auto", window="auto", max_order="auto", per_point=False, blocks=0)
+    return Options(band=BAND, lags=102400, window=spectra.parse_window("exp:0.01"), max_order=64,
+                   per_point=False, blocks=0)
+
+
 def _seed_study(case, a) -> None:
-    """RMS damping errors over seeds 1..N of fsikit's estimators and the fast peers, same records."""
+    """RMS damping errors over seeds of fsikit's estimators and the fast peers, same records."""
     import json
     import tempfile
 
@@ -315,43 +362,88 @@ def _seed_study(case, a) -> None:
     names = ["fsikit Whittle", "fsikit PolyMAX+window", "fsikit half-spectrum"] + [n for _, n in peers]
     errs = {n: [] for n in names}
     secs = {n: [] for n in names}
-    print(f"seed study: {a.seeds} seeds x {T:g} s (7 points, SNR 40 dB, 102400 lags, exp:0.01, orders 1..64; "
+    seeds = list(range(a.first_seed, a.first_seed + a.seeds))
+    per_seed = []
+    print(f"seed study: seeds {seeds[0]}..{seeds[-1]} x {T:g} s (7 points, SNR 40 dB, "
+          f"{'automatic settings' if a.auto else '102400 lags, exp:0.01, orders 1..64'}; "
           f"fsikit time = identify with spectra, modes only)")
     truth = None
     with tempfile.TemporaryDirectory(prefix="bench_oma_") as tmp:
-        for s in range(1, a.seeds + 1):
-            vs = simulate(case, T, 51200.0, 7, 40.0, s)
-            truth = [m for m in vs.modes if BAND[0] <= m["f_hz"] <= BAND[1]]
+        for s in seeds:
+            y, fs, truth = _seed_record(case, T, s, a.records)
             t0 = time.perf_counter()
             # like the peers: the whole-set modes only (no per-point table, no block uncertainty;
             # the modes' f and damping are the same with them)
-            rs = identify(vs.y, vs.fs, Options(band=BAND, per_point=False, blocks=0))
+            rs = identify(y, fs, _seed_options(a))
             t_id = time.perf_counter() - t0
             for n, key in (("fsikit Whittle", lambda m: (m.f_hz, m.damping)),
                            ("fsikit PolyMAX+window", lambda m: (m.f_polymax_hz, m.damping_polymax)),
                            ("fsikit half-spectrum", lambda m: (m.f_hz, m.damping_halfspectrum))):
                 errs[n].append([e[2] for e in _errors([key(m) for m in rs.modes], truth)])
                 secs[n].append(t_id)
-            data = Path(tmp) / f"data{s}.npz"
-            np.savez(data, y=vs.y, fs=vs.fs, f=rs.spectra.f, half=rs.spectra.half, beta=rs.spectra.beta,
-                     truth=json.dumps(truth))
+            fe = [e[1] for e in _errors([(m.f_hz, m.damping) for m in rs.modes], truth)]
+            per_seed.append({"seed": s, "f_err": fe, "zeta_err": errs["fsikit Whittle"][-1], "secs": t_id})
+            if peers:
+                data = Path(tmp) / f"data{s}.npz"
+                np.savez(data, y=y, fs=fs, f=rs.spectra.f, half=rs.spectra.half, beta=rs.spectra.beta,
+                         truth=json.dumps(truth))
             for peer, n in peers:
                 t, found = _peer_result(peer, data, a.peer_timeout)
                 errs[n].append([e[2] for e in _errors(found, truth)] if t is not None else [np.nan] * len(truth))
                 secs[n].append(np.nan if t is None else t)
             print(f"  seed {s}: " + "; ".join(f"{n} {', '.join(f'{100 * x:+.1f}' for x in errs[n][-1])} %"
-                                           for n in names))
+                                           for n in names) + f"; Whittle df/f {', '.join(f'{x:+.2e}' for x in fe)}")
+    if a.errors_out:
+        Path(a.errors_out).write_text(json.dumps({"settings": "auto" if a.auto else "issue4", "truth": truth,
+                                                  "duration": T, "seeds": per_seed}, indent=1))
     lim = [100 / np.sqrt(t["damping"] * 2 * np.pi * t["f_hz"] * T) for t in truth]
-    print(f"RMS damping error over {a.seeds} seeds of {T:g} s (finite-record limit "
-          f"{', '.join(f'{x:.1f}' for x in lim)} %; the RMS of {a.seeds} values is itself uncertain by "
-          f"~{100 / np.sqrt(2 * a.seeds):.0f} % of its value):")
+    print(f"RMS damping error ± its standard error over {a.seeds} seeds of {T:g} s (finite-record limit "
+          f"{', '.join(f'{x:.1f}' for x in lim)} %):")
     for n in names:
         e = np.array(errs[n], dtype=float)
-        rms = np.sqrt(np.nanmean(e ** 2, axis=0))
-        print(f"  {n:<26s} " + "  ".join(f"{t['f_hz']:.0f} Hz: RMS {100 * r:5.1f} % (mean {100 * mu:+5.1f} %)"
-                                        for t, r, mu in zip(truth, rms, np.nanmean(e, axis=0)))
+        rs_ = [_rms_se(e[:, k]) for k in range(e.shape[1])]
+        print(f"  {n:<26s} " + "  ".join(f"{t['f_hz']:.0f} Hz: RMS {100 * r:5.1f} ± {100 * se:3.1f} % "
+                                        f"(mean {100 * mu:+5.1f} %)"
+                                        for t, (r, se), mu in zip(truth, rs_, np.nanmean(e, axis=0)))
               + f"   missed {int(np.isnan(e).sum())}/{e.size}, median time {np.nanmedian(secs[n]):.2f} s"
               + (" (+ fsikit's half spectra)" if n.startswith("sdypy") else ""))
+    fe = np.abs(np.array([p["f_err"] for p in per_seed], dtype=float))
+    print("  fsikit Whittle |df/f|: " + "  ".join(f"{t['f_hz']:.0f} Hz: max {np.nanmax(fe[:, k]):.2e}, RMS "
+                                                 f"{_rms_se(fe[:, k])[0]:.2e}" for k, t in enumerate(truth)))
+
+
+def paired(file_a: str, file_b: str) -> None:
+    """Seed-by-seed comparison of two ``--errors-out`` files (B − A): per mode the RMS and mean of the damping
+    errors and max / RMS |f error| of each, and the paired differences with their standard errors."""
+    import json
+
+    A, B = (json.loads(Path(p).read_text()) for p in (file_a, file_b))
+    ea, eb = ({p["seed"]: p for p in d["seeds"]} for d in (A, B))
+    seeds = sorted(set(ea) & set(eb))
+    n = len(seeds)
+    print(f"paired: {n} common seeds ({seeds[0]}..{seeds[-1]}); A = {file_a} ({A['settings']}), "
+          f"B = {file_b} ({B['settings']})")
+    for k, t in enumerate(A["truth"]):
+        lim = 1 / np.sqrt(t["damping"] * 2 * np.pi * t["f_hz"] * A["duration"])
+        print(f"  {t['f_hz']:.0f} Hz (finite-record limit {100 * lim:.2f} %)")
+        for key, name, scale in (("zeta_err", "dzeta/zeta", 100.0), ("f_err", "df/f", 1.0)):
+            a = np.array([ea[s][key][k] for s in seeds], dtype=float)
+            b = np.array([eb[s][key][k] for s in seeds], dtype=float)
+            ok = np.isfinite(a) & np.isfinite(b)
+            a, b = a[ok], b[ok]
+            (ra, sa), (rb, sb) = _rms_se(a), _rms_se(b)
+            dms = b ** 2 - a ** 2                      # paired difference of the squared errors
+            d_rms = rb - ra
+            se_rms = float(np.std(dms, ddof=1) / np.sqrt(a.size) / (ra + rb))
+            dm = b - a
+            u = "%" if scale == 100 else ""
+            print(f"    {name:<10s} RMS A {scale * ra:.3g} ± {scale * sa:.2g}{u}, "
+                  f"B {scale * rb:.3g} ± {scale * sb:.2g}{u}; B − A {scale * d_rms:+.3g} ± {scale * se_rms:.2g}{u}; "
+                  f"mean A {scale * a.mean():+.3g}, "
+                  f"B {scale * b.mean():+.3g}, B − A {scale * dm.mean():+.3g} ± "
+                  f"{scale * dm.std(ddof=1) / np.sqrt(a.size):.2g}{u}; max |A| {scale * np.abs(a).max():.3g}, "
+                  f"|B| {scale * np.abs(b).max():.3g}{u}; corr {np.corrcoef(a, b)[0, 1]:.2f}; {a.size} seeds")
+
 
 if __name__ == "__main__":
     main()
