@@ -89,3 +89,28 @@ def test_modal_filter_nulls_neighbours_at_least_noise():
     near = np.vstack([V[:2], V[0] + 1e-3 * V[1]])           # a shape nearly equal to mode 0's
     w0, nulled0 = _modal_filter(near, np.ones(5), 0, [2, 1])
     assert nulled0 == [1] and abs(w0 @ near[0] - 1) < 1e-12
+
+
+@pytest.mark.parametrize("fn, z, fs, T, free_expected", [(14335.0, 3.7e-5, 51200.0, 60.0, False),
+                                                         (1.0, 0.001, 12.0, 1200.0, False),
+                                                         (1.0, 0.004, 12.0, 1200.0, True),
+                                                         (10.0, 0.02, 100.0, 2000.0, True)])
+def test_real_residue_rule_bias_below_a_tenth_of_the_std(fn, z, fs, T, free_expected):
+    """The fit of the expected periodogram (the exact displacement spectrum, Im C / Re C = -zeta) returns the
+    true pole with the residue free; held real (lightly damped modes, `whittle.real_residues`) its frequency
+    moves by < 0.1 of its Fisher error and that error is smaller (S15: 2.67e-6 against 2.86e-6 relative)."""
+    lam = true_poles([fn], [z])
+    C = 1 + 1j * lam.real / lam.imag
+    sig = -lam.real[0]
+    f = np.arange(np.ceil((fn - 25 * sig / np.pi) * T), np.floor((fn + 25 * sig / np.pi) * T) + 1) / T
+    S = whittle.modal_spectrum(f, fs, lam, C, np.array([2 * C.real.sum() * 1.001, 0.0]))[None]
+    real = whittle.real_residues(lam, T)
+    assert real[0] != free_expected
+    start = lam.real * 1.05 + 1j * lam.imag
+    l_free, _, w_free, c_free = whittle.fit_window(f, S, fs, start)
+    l_real, _, w_real, c_real = whittle.fit_window(f, S, fs, start, real=np.array([True]))
+    assert c_free[0] and c_real[0]
+    assert abs(l_free[0, 0] / lam[0] - 1) < 1e-8                              # exact on its own model
+    bias = abs(l_real[0, 0].imag - lam.imag[0]) / w_real[0, 0]
+    assert (bias < 0.1) != free_expected                                      # the rule's bound, both sides
+    assert w_real[0, 0] < w_free[0, 0]

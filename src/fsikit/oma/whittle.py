@@ -34,7 +34,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.fft as sfft
 
-__all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "window_lines", "whittle_poles"]
+__all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "real_residues", "window_lines",
+           "whittle_poles"]
 
 
 def periodogram(y: np.ndarray, fs: float, workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -124,14 +125,15 @@ def _powers(x, nb):
     return np.stack([x ** j for j in range(nb)], axis=1)
 
 
-def _init_linear(f, fs, P, sig0, om0, nb):
-    """Residues and background for the start poles: iteratively re-weighted least squares on ``P``."""
+def _init_linear(f, fs, P, sig0, om0, nb, lin_cols):
+    """Residues and background for the start poles: iteratively re-weighted least squares on ``P``
+    (only the linear parameters ``lin_cols``, indices from ``2 npole``; the others stay 0)."""
     B, nk = P.shape
     npole = sig0.size
     th = np.zeros((B, 4 * npole + nb))
     Ca, Cb, _ = _terms(np.exp(2j * np.pi * f / fs), th, npole, 1.0 / fs, sig0, om0, False)
     X = _powers(_xgrid(f), nb)
-    C = np.concatenate([Ca, Cb, np.broadcast_to(X, (B,) + X.shape)], axis=2)
+    C = np.concatenate([Ca, Cb, np.broadcast_to(X, (B,) + X.shape)], axis=2)[:, :, lin_cols - 2 * npole]
     W = np.full((B, nk), 1.0)
     pm = P.mean(axis=1, keepdims=True)
     for _ in range(3):
@@ -142,17 +144,19 @@ def _init_linear(f, fs, P, sig0, om0, nb):
         lin = np.linalg.solve(G, np.einsum("bkj,bk->bj", A, P * W)[:, :, None])[:, :, 0] / sc[:, 0]
         S = np.einsum("bkj,bj->bk", C, lin)
         W = 1.0 / np.maximum(S, 0.05 * pm)
-    lin[:, 2 * npole] += np.maximum(0.0, 0.05 * pm[:, 0] - S.min(axis=1))   # S > 0 everywhere
-    th[:, 2 * npole:] = lin
+    lin[:, int(np.flatnonzero(lin_cols == 4 * npole)[0])] += np.maximum(0.0, 0.05 * pm[:, 0] - S.min(axis=1))
+    th[:, lin_cols] = lin                                                     # (R_0 raised: S > 0 everywhere)
     return th
 
 
 def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, background: int = 2,
-               max_iter: int = 100, free: np.ndarray | None = None, diag: dict | None = None):
+               max_iter: int = 100, free: np.ndarray | None = None, diag: dict | None = None,
+               real: np.ndarray | None = None):
     """Whittle fit of the modal spectrum with poles ``lam0`` [rad/s] to periodograms ``P (B, nk)`` on lines ``f``.
 
     ``free`` (n,) marks the poles that are fitted (default all); the others keep ``lam0`` (their
-    residues are still fitted: a neighbouring mode whose peak the window only touches).
+    residues are still fitted: a neighbouring mode whose peak the window only touches). ``real`` (n,)
+    marks the poles whose residue is held real (``Im C_r = 0``, see :func:`real_residues`).
     Returns ``(lam (B, n), sigma_std (B, n), omega_std (B, n), converged (B,))`` with the
     Fisher-information standard errors [1/s, rad/s] (NaN for the fixed poles). A ``diag`` dict receives
     ``ratio = P / S`` of the final model (B, nk): exponential with mean 1 on every line if the model holds.
@@ -163,9 +167,12 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     n = lam0.size
     scale = P.mean(axis=1, keepdims=True)
     Pn = P / scale
-    th = _init_linear(f, fs, Pn, sig0, om0, background)
+    real = np.zeros(n, dtype=bool) if real is None else np.asarray(real, dtype=bool)
+    lin_cols = np.concatenate([np.arange(2 * n, 3 * n), 3 * n + np.flatnonzero(~real),
+                               np.arange(4 * n, 4 * n + background)])
+    th = _init_linear(f, fs, Pn, sig0, om0, background, lin_cols)
     free = np.ones(n, dtype=bool) if free is None else np.asarray(free, dtype=bool)
-    cols = np.concatenate([np.flatnonzero(free), n + np.flatnonzero(free), np.arange(2 * n, th.shape[1])])
+    cols = np.concatenate([np.flatnonzero(free), n + np.flatnonzero(free), lin_cols])
     S, J = _evaluate(f, fs, th, sig0, om0, deriv=True)
     J = J[:, :, cols]
     nll = np.sum(np.log(S) + Pn / S, axis=1)
@@ -215,6 +222,25 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
         s_std = sig * np.sqrt(np.where(var[:, :n] > 0, var[:, :n], np.nan))
         w_std = sig0 * np.sqrt(np.where(var[:, n:2 * n] > 0, var[:, n:2 * n], np.nan))
     return -sig + 1j * om, s_std, w_std, converged
+
+
+def real_residues(lam: np.ndarray, T: float, tol: float = 0.1) -> np.ndarray:
+    """Poles ``lam`` [rad/s] whose residue the fit holds real on a record of ``T`` [s]: ``Im C_r = 0``.
+
+    The imaginary part of an isolated mode's residue (the dispersive, antisymmetric part of its peak)
+    is ``O(zeta) Re C_r`` for displacement, velocity and acceleration alike (the conjugate pole; a
+    white load), and it moves the fitted frequency by ``O(zeta^2 omega)``. Fitted free, it costs
+    efficiency: +7 % in the frequency's Fisher error on the virtual S15 records (zeta 3.5e-5), 2.86e-6
+    against 2.67e-6 relative. Held at 0, it biases the frequency by ``16.5 zeta^(3/2) sqrt(omega T)`` of its
+    Fisher error (measured on the exact displacement and acceleration spectra of the module docstring,
+    zeta 2e-3 .. 0.02); a residue is held real where that is below ``tol`` (0.1: zeta^(3/2) sqrt(omega T)
+    <= 0.006, i.e. only very lightly damped modes: S15's are at 0.09 of the bound, a 0.6 % mode at
+    0.75 Hz over 1200 s at 6x it).
+    """
+    lam = np.asarray(lam, dtype=complex)
+    w = np.abs(lam)
+    z = np.abs(lam.real) / np.maximum(w, 1e-300)
+    return 16.5 * z ** 1.5 * np.sqrt(w * T) <= tol
 
 
 def window_lines(f: np.ndarray, lam: complex, halfwidth: float, limits=None, others=()) -> slice:
@@ -298,7 +324,7 @@ def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r):
     seen = (fi >= fk[0]) & (fi <= fk[-1])          # a neighbour's pole is fitted only with its peak inside
     diag: dict = {}
     fit = fit_window(fk, P, fs, lam0[inside], background, free=(inside == r0) | (joint & ~hold_r[inside] & seen),
-                     diag=diag)
+                     diag=diag, real=real_residues(lam0[inside], 1.0 / (fk[1] - fk[0])))
     return fit, int(np.flatnonzero(inside == r0)[0]), diag.get("ratio")
 
 
