@@ -29,7 +29,6 @@ from pathlib import Path
 
 import numpy as np
 
-from fsikit.linalg import blas_threads
 from fsikit.oma import polymax, spectra
 from fsikit.oma.identify import Options, identify
 from fsikit.qtf.case import load_qtf_case
@@ -240,13 +239,15 @@ def main() -> None:
         paired(*a.paired)
         return
     if a.frames:
+        from fsikit.linalg import blas_threads  # imported here: the seed study also runs on older checkouts
+
         with blas_threads(1):          # as the command line runs (fsikit.linalg)
             frames_bench(a)
         return
-    case = load_qtf_case(CASE)
     if a.seeds_only:
-        _seed_study(case, a)
+        _seed_study(None, a)
         return
+    case = load_qtf_case(CASE)
     t0 = time.perf_counter()
     v = simulate(case, a.duration, 51200.0, 7, 40.0, 1)
     t_sim = time.perf_counter() - t0
@@ -318,7 +319,8 @@ def _peer_result(peer: str, data: Path, timeout: float):
 
 
 def _seed_record(case, T: float, s: int, records: str | None):
-    """The virtual S15 record of seed ``s`` (7 points, SNR 40 dB): ``(y, fs, truth)``, cached in ``records``."""
+    """The virtual S15 record of seed ``s`` (7 points, SNR 40 dB): ``(y, fs, truth)``, cached in ``records``
+    (``case`` None: examples/qtf_s15.toml, loaded only when a record is simulated)."""
     import json
 
     if records:
@@ -327,7 +329,7 @@ def _seed_record(case, T: float, s: int, records: str | None):
             meta = json.loads(base.with_suffix(".json").read_text())
             if meta["duration"] == T:
                 return np.load(base.with_suffix(".npy")), meta["fs"], meta["truth"]
-    vs = simulate(case, T, 51200.0, 7, 40.0, s)
+    vs = simulate(case or load_qtf_case(CASE), T, 51200.0, 7, 40.0, s)
     truth = [{"f_hz": float(m["f_hz"]), "damping": float(m["damping"])} for m in vs.modes
              if BAND[0] <= m["f_hz"] <= BAND[1]]
     if records:
