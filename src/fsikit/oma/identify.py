@@ -28,9 +28,10 @@ the detector's value and says so (``Mode.estimator``, ``Mode.note``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+from scipy.stats import chi2
 
 from fsikit.errors import InputError
 from fsikit.oma import auto, polymax, shapes, spectra, ssi, whittle
@@ -130,9 +131,11 @@ class _Estimate:
     w_std: np.ndarray                     # Fisher std of the frequency [rad/s]
     ok: np.ndarray                        # the estimator's own value (else the detector's)
     blocks: np.ndarray                    # (K, n) corrected block poles (NaN: not found)
+    lr: np.ndarray | None = None          # likelihood-ratio statistic of each pole (whittle.significance)
 
 
 ESTIMATORS = ("whittle", "halfspectrum", "polymax", "ssi")
+FALSE_ALARM = 1e-3      # chance that a pure-noise pole anywhere in the band passes the Whittle significance test
 
 
 def _mpc(v: np.ndarray) -> float:
@@ -351,6 +354,28 @@ def _settings(y, fs, opts: Options, refs):
 
 # ------------------------------------------------------------------------------------- estimators
 
+def _shares_peak(lam: np.ndarray) -> np.ndarray:
+    """True for poles with another within two decay rates of the broader, ``|lam_a - lam_b| < 2 max(sigma)``:
+    one resonance described by two poles (the split of :func:`fsikit.oma.polymax.split_poles`)."""
+    d = np.abs(lam[:, None] - lam[None, :]) < 2 * np.maximum(-lam.real[:, None], -lam.real[None, :])
+    return (d & ~np.eye(lam.size, dtype=bool)).any(axis=1)
+
+
+def significant(lam: np.ndarray, lr: np.ndarray, band: tuple[float, float], duration: float):
+    """``(keep, lr / quantile)``: keep is True for the poles ``lam`` [rad/s] whose likelihood-ratio statistic
+    ``lr`` (:func:`fsikit.oma.whittle.significance`) exceeds the chi-square quantile of their 3 (real residue)
+    or 4 parameters at the false-alarm probability :data:`FALSE_ALARM` shared by the band's resolution cells: a
+    pole of half-power bandwidth ``sigma / pi`` [Hz] could sit in any of ``(band width) / (sigma / pi)`` places
+    (look-elsewhere correction);
+    ``duration`` [s] of the record."""
+    lam = np.asarray(lam, dtype=complex)
+    sig = np.maximum(np.abs(lam.real), 1e-300)
+    cells = np.maximum(1.0, (band[1] - band[0]) * np.pi / sig)
+    dof = np.where(whittle.real_residues(lam, duration), 3, 4)
+    margin = np.asarray(lr) / chi2.isf(FALSE_ALARM / cells, dof)
+    return margin > 1.0, margin
+
+
 def _blocks(w: _Work):
     """Independent blocks ``(K, samples)`` views, or an empty list when the record is too short."""
     K = int(w.opts.blocks)
@@ -460,12 +485,14 @@ def _est_whittle(w: _Work, progress) -> _Estimate:
     hw, band = w.opts.halfwidth, w.st.band
     lam, s_std, w_std, ok, W, hold = _whittle_fit(w, lam0)
     start = np.where(ok, lam, lam0)
+    fk, Y = _lines(w.y, w.fs, start, hw, band, w.opts.workers)
+    lr = whittle.significance(fk, np.abs(W @ Y) ** 2, start, w.fs, hw, band, hold)
     blk = []
     for yb in progress(_blocks(w), desc="blocks"):
         fb, Yb = _lines(yb, w.fs, start, hw, band, w.opts.workers)
         lb, _, _, okb = _fit_projections(fb, Yb, start, W, w.fs, hw, band, hold)
         blk.append(np.where(okb, lb, np.nan))
-    return _Estimate(lam, s_std, w_std, ok, np.array(blk, dtype=complex).reshape(len(blk), lam0.size))
+    return _Estimate(lam, s_std, w_std, ok, np.array(blk, dtype=complex).reshape(len(blk), lam0.size), lr)
 
 
 def _pooled(r2: np.ndarray) -> float:
@@ -647,6 +674,14 @@ def identify(y: np.ndarray, fs: float, opts: Options = Options(), progress=lambd
     st, sp, stab, sel = _settings(y, fs, opts, refs)
     w = _Work(y, fs, opts, st, sp, stab, sel, "ssi" if opts.estimator == "ssi" else "polymax")
     est = _ESTIMATE[opts.estimator](w, progress)
+    while est.lr is not None and sel:   # a detector pole sharing a peak that the likelihood does not need is no
+        lam_t = np.where(est.ok, est.lam, _lam_detector(w))    # mode: drop the broadest such pole, refit, test again
+        keep = significant(lam_t, est.lr, st.band, y.shape[1] / fs)[0] | ~_shares_peak(_lam_detector(w))
+        if keep.all():
+            break
+        sel = [p for i, p in enumerate(sel) if i != int(np.argmax(np.where(keep, -np.inf, -lam_t.real)))]
+        w = replace(w, sel=sel)
+        est = _ESTIMATE[opts.estimator](w, progress)
     hs = np.full(len(sel), np.nan)
     if opts.estimator == "halfspectrum":
         hs = polymax.pole_to_modal(est.lam)[1]

@@ -181,7 +181,7 @@ def _init_linear(f, fs, P, sig0, om0, nb, lin_cols, model="sampled"):
 
 def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, background: int = 2,
                max_iter: int = 100, free: np.ndarray | None = None, diag: dict | None = None,
-               model: str = "sampled", real: np.ndarray | None = None):
+               model: str = "sampled", real: np.ndarray | None = None, init: np.ndarray | None = None):
     """Whittle fit of the modal spectrum with poles ``lam0`` [rad/s] to periodograms ``P (B, nk)`` on lines ``f``.
 
     ``free`` (n,) marks the poles that are fitted (default all); the others keep ``lam0`` (their
@@ -193,7 +193,8 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     ``nll`` (B,), the negative log-likelihood of ``P / mean(P)``. ``model``: ``"sampled"`` (the aliased spectrum
     of the module docstring), ``"continuous"`` (the continuous-time spectrum, :func:`_terms`: a record behind an
     ideal anti-alias filter) or ``"image"`` (continuous, plus the mirror image of the pole nearest Nyquist as free
-    background, :func:`_background`: right for both).
+    background, :func:`_background`: right for both). ``init`` (B, 4 n + nb): a start for the parameters (``diag``
+    receives the final ones as ``theta``) instead of the linear least-squares one.
     """
     P = np.atleast_2d(np.asarray(P, dtype=float))
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
@@ -204,7 +205,7 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     real = np.zeros(n, dtype=bool) if real is None else np.asarray(real, dtype=bool)
     nb = background + (2 if model == "image" else 0)
     lin_cols = np.concatenate([np.arange(2 * n, 3 * n), 3 * n + np.flatnonzero(~real), np.arange(4 * n, 4 * n + nb)])
-    th = _init_linear(f, fs, Pn, sig0, om0, nb, lin_cols, model)
+    th = _init_linear(f, fs, Pn, sig0, om0, nb, lin_cols, model) if init is None else np.array(init, dtype=float)
     free = np.ones(n, dtype=bool) if free is None else np.asarray(free, dtype=bool)
     cols = np.concatenate([np.flatnonzero(free), n + np.flatnonzero(free), lin_cols])
     S, J = _evaluate(f, fs, th, sig0, om0, deriv=True, model=model)
@@ -234,14 +235,14 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
         acc = active & ok & (nllt <= nll)
         stalled = active & ~acc & (nu * 10.0 >= 1e10)
         th[acc], S[acc], J[acc] = trial[acc], St[acc], Jt[acc]
-        small = np.max(np.abs(step[:, :2 * n]), axis=1) < 1e-8
+        small = np.max(np.abs(step[:, :2 * n]), axis=1, initial=0.0) < 1e-8
         done = acc & (small | (nll - nllt < 1e-10 * np.abs(nll)))
         nll = np.where(acc, nllt, nll)
         nu = np.where(acc, np.maximum(nu / 3.0, 1e-12), nu * 10.0)
         converged |= done | (stalled & (np.abs(nll - nllt) < 1e-6 * np.abs(nll)))
         active &= ~done & (nu < 1e10)
     if diag is not None:
-        diag["ratio"], diag["nll"] = Pn / S, nll
+        diag["ratio"], diag["nll"], diag["theta"] = Pn / S, nll, th
     Wj = J / S[:, :, None]
     F = np.einsum("bki,bkj->bij", Wj, Wj)
     with np.errstate(invalid="ignore"):
@@ -363,6 +364,57 @@ def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r):
                      model="image" if near_nyquist else "sampled",
                      real=real_residues(lam0[inside], 1.0 / (fk[1] - fk[0])))
     return fit, int(np.flatnonzero(inside == r0)[0]), diag.get("ratio")
+
+
+def significance(f: np.ndarray, P: np.ndarray, lam: np.ndarray, fs: float, halfwidth: float = 25.0,
+                 limits: tuple[float, float] | None = None, hold: np.ndarray | None = None,
+                 background: int = 2) -> np.ndarray:
+    """Likelihood-ratio statistic of every pole of ``lam`` [rad/s] in its own Whittle window: ``(n,)``.
+
+    Row ``r`` of ``P`` (``(n, nf)`` on lines ``f`` [Hz]) is pole ``r``'s periodogram (its projection of the
+    channels); its window is that of :func:`whittle_poles` but not closed by the other poles' peaks (they are
+    fitted: do they explain the window without pole ``r``?). ``2 (NLL_without - NLL_with)``: the Whittle negative
+    log-likelihoods of the window's modal model (residues and background fitted, and the poles of the other
+    modes with their peak in the window) without and with pole ``r`` (held at ``lam[r]``, the fit with it
+    started from the fit without it, so the statistic is >= 0). If the pole is not in the record (only noise and
+    the other poles' peaks) the statistic is asymptotically chi-square (Wilks) with the degrees of freedom of its
+    residue, 1-2, or, the pole's place being chosen as the best one, up to 3-4
+    (:func:`fsikit.oma.identify.significant`). ``inf``: window too short to test, a fit failed, or
+    a neighbour fitted without pole ``r`` moved within one decay rate of it (took its peak: the same mode).
+    """
+    lam = np.atleast_1d(np.asarray(lam, dtype=complex))
+    n = lam.size
+    hold = np.zeros((n, n), dtype=bool) if hold is None else np.asarray(hold, dtype=bool)
+    out = np.full(n, np.inf)
+    for r in range(n):
+        sl = window_lines(f, lam[r], halfwidth, limits)       # not closed by the neighbours' peaks: fitted with
+        fk = f[sl]
+        if fk.size < 12:
+            continue
+        near = np.abs(lam.real) * 6
+        inside = np.union1d(np.flatnonzero((lam.imag >= 2 * np.pi * fk[0] - near)
+                                           & (lam.imag <= 2 * np.pi * fk[-1] + near)), [r])
+        nearest = fs - lam[r].imag / np.pi <= MIRROR_BANDWIDTHS * abs(lam[r].real) / np.pi
+        if nearest and inside.size == 1:
+            continue                    # the mirror-image background needs a pole: not tested
+        nll, init = [], None
+        for sub in (inside[inside != r], inside):       # without, then with pole r started from the fit without
+            d: dict = {}
+            fi = lam[sub].imag / (2 * np.pi)            # the other poles with their peak in the window are fitted
+            free = (sub != r) & ~hold[r, sub] & (fi >= fk[0]) & (fi <= fk[-1])
+            moved = fit_window(fk, P[r:r + 1, sl], fs, lam[sub], background, free=free, diag=d,
+                               model="image" if nearest else "sampled", init=init,
+                               real=real_residues(lam[sub], 1.0 / (fk[1] - fk[0])))[0][0]
+            if init is None and np.any(np.abs(moved - lam[r]) < np.maximum(-moved.real, -lam[r].real)):
+                nll = [np.nan]          # a neighbour moved onto pole r (the same mode): no model without it
+                break
+            nll.append(float(d["nll"][0]))
+            k = int(np.searchsorted(sub, r))            # pole r's column in the model with it: zero residue
+            th = d["theta"]
+            init = np.insert(th[:, :4 * sub.size].reshape(1, 4, sub.size), k, 0.0, axis=2).reshape(1, -1)
+            init = np.concatenate([init, th[:, 4 * sub.size:]], axis=1)
+        out[r] = 2.0 * (nll[0] - nll[1]) if len(nll) == 2 and np.all(np.isfinite(nll)) else np.inf
+    return out
 
 
 def _misfit_cut(fk, ratio, f0, m: int = 16, nsd: float = 6.0):
