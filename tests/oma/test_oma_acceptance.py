@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
+from fsikit.oma import joint
 from fsikit.oma.identify import Options, identify
-from fsikit.oma.simulate import modal_record, shear_frame
+from fsikit.oma.simulate import modal_record, shear_frame, true_poles
 
 pytestmark = pytest.mark.slow
 
@@ -137,30 +138,28 @@ def test_noisy_frame_displacement_modes_above_the_noise(reading, order):
 
 
 # Measured (seeds 1-3, docs/oma.md "The 60 %-noise frame"): RMS damping error / limit, max |f error|, and the
-# Cramer-Rao bound of the whole 5-channel periodogram matrix (true shapes, all parameters free, whole band): RMS
-# over the modes of its damping std / limit and its largest frequency std. The bound does not meet the criteria
-# where it is >= 1.4 or its f std is comparable to 0.3 %: out of reach for any estimator on these records.
+# Cramer-Rao bounds of the whole 5-channel periodogram matrix (RMS over the modes of std(zeta) / limit): with the
+# true shapes, and with the shapes free (the model the estimator fits: test_noisy_frame_bound_out_of_reach). The
+# configurations not listed meet the criterion (f5_12, acceleration: all channels' periodogram matrix).
 _NOISY_XFAIL = {
-    ("fs12", "increasing", "acceleration"): "RMS 2.18, |f error| <= 1.58 % (4.5 % mode at 0.9 x Nyquist, Fisher "
-    "std 3.6-3.9 x limit with its mirror image free); the bound's RMS is itself 1.42",
-    ("fs12", "shuffled", "acceleration"): "RMS 1.53, |f error| <= 0.54 % (3 % mode at 0.8 Hz: its frequency std "
-    "at the bound is 0.30 %, so < 0.3 % on 3 seeds has probability ~0.3); bound RMS 1.36",
-    ("f5_12", "increasing", "acceleration"): "RMS 1.33 (met), |f error| <= 0.45 % (4.5 % mode at 12 Hz; its f "
-    "std is 0.10 % at the bound, 0.19 % over 9 seeds of this estimate: the free residue phase and background)",
-    ("f5_12", "shuffled", "acceleration"): "RMS 1.54, |f error| <= 0.34 % (4.5 % mode at 8.2 Hz); bound RMS 1.24",
+    ("fs12", "increasing", "acceleration"): "RMS 1.71 (20 seeds 1.51), |f error| <= 0.34 %: the bound is 1.42 "
+    "with the true shapes, 1.45 with free ones; the 4.5 % mode at 0.9 x Nyquist is missed on 3 of 20 records",
+    ("fs12", "shuffled", "acceleration"): "RMS 1.61 (20 seeds 1.60), |f error| <= 0.62 %: bound 1.36 / 1.43 (true "
+    "/ free shapes), and the 3 % mode at 0.8 Hz has a frequency std of 0.30 % at the bound",
     ("fs12", "increasing", "displacement"): "the 3 % and 4.5 % modes are not found (peak/noise "
     "0.03-0.31 in the best channel), nor the 2 % one on seed 3 (3.4)",
     ("fs12", "shuffled", "displacement"): "the 4.5 % mode at 3.7 Hz and the 2 % one at 5.4 Hz are not found "
     "(peak/noise 0.32-1.65)",
     ("f5_12", "increasing", "displacement"): "the 3 % and 4.5 % modes are not found (peak/noise 0.06-0.72)",
-    ("f5_12", "shuffled", "displacement"): "all found, |f error| <= 0.49 %, RMS 3.38: the 4.5 % mode at 8.2 Hz "
-    "and the 2 % one at 12 Hz lie at the noise floor (peak/noise 0.56-0.72, Fisher std 3.8-5.3 x the limit)",
+    ("f5_12", "shuffled", "displacement"): "all found, but the 4.5 % and 2 % modes at 8.2 / 12 Hz lie at the "
+    "noise floor (peak/noise 0.56-0.72, Fisher std 3.8-5.3 x the limit)",
 }
+_NOISY = [(r, o, k) for r in READINGS for o in ORDERS for k in ("acceleration", "displacement")]
 
 
 @pytest.mark.parametrize("reading, order, kind", [
-    pytest.param(*key, marks=pytest.mark.xfail(reason=why + "; issue 13 open", strict=False))
-    for key, why in _NOISY_XFAIL.items()])
+    pytest.param(*key, marks=[pytest.mark.xfail(reason=_NOISY_XFAIL[key], strict=False)] if key in _NOISY_XFAIL
+                 else []) for key in _NOISY])
 def test_noisy_frame_issue_acceptance(reading, order, kind):
     """Issue 13's criterion on the 60 %-noise frame: every mode found, none spurious, |f error| < 0.3 %, and
     the RMS over the modes of (zeta - zeta_true) / (zeta_true / sqrt(sigma T)) <= 1.4, averaged over seeds:
@@ -226,14 +225,55 @@ def _frame_bound(reading, order):
     return np.sqrt(np.diag(cov)[:5]) / sig * np.sqrt(sig * T_NOISY), np.sqrt(np.diag(cov)[5:10]) / om
 
 
+def _frame_bound_free(reading, order):
+    """The same bound with the shapes free, i.e. of the model :mod:`fsikit.oma.joint` fits (shapes, a constant
+    background matrix and the noise slopes free): its Fisher errors at the true parameters on the expected
+    periodogram matrix (``fit_matrix`` on I = S returns them)."""
+    fs, f1 = READINGS[reading]
+    fn, Phi = shear_frame(5, f1)
+    z = SPREAD[ORDERS[order]]
+    lam = true_poles(fn, z)
+    f = np.arange(1, int(T_NOISY * fs / 2)) / T_NOISY
+    w = 2 * np.pi * f
+    h = np.abs(w[:, None] ** 2 / ((1j * w[:, None] - lam) * (1j * w[:, None] - np.conj(lam)))) ** 2
+    noise = 0.36 * np.einsum("kr,ro,ro->ko", h, Phi, Phi).mean(axis=0)
+    S = np.einsum("kr,ro,rp->kop", h, Phi, Phi) + np.diag(noise)[None]
+    got, s_std, _, conv, _, _ = joint.fit_matrix(f, S, fs, lam, Phi, 2)
+    assert conv
+    return s_std / np.abs(lam.real) * np.sqrt(np.abs(lam.real) * T_NOISY)
+
+
 def test_noisy_frame_bound_out_of_reach():
     """Why the 60 %-noise frame sampled at 12 Hz cannot meet issue 13's criteria whatever the estimator: at the
     Cramer-Rao bound of all channels' periodogram matrix the RMS over the modes of std(zeta) / (zeta / sqrt(sigma
-    T)) is 1.42 (increasing damping), and the 3 % mode at 0.8 Hz (shuffled) has a frequency std of 0.30 %, the
-    size of the 0.3 % tolerance. The modes up to 12 Hz (fs 40 Hz) are within reach: bound RMS 1.22 / 1.24.
+    T)) is 1.42 / 1.36 with the true shapes and 1.45 / 1.43 with the shapes free (increasing / shuffled damping),
+    and the 3 % mode at 0.8 Hz (shuffled) has a frequency std of 0.30 %, the size of the 0.3 % tolerance. The
+    modes up to 12 Hz (fs 40 Hz) are within reach: 1.22 / 1.24 (true shapes), 1.26 / 1.31 (free).
     The limit 1/sqrt(sigma T) is that of a noise-free record."""
-    rms = {k: float(np.sqrt(np.mean(_frame_bound(*k)[0] ** 2))) for k in
-           [("fs12", "increasing"), ("fs12", "shuffled"), ("f5_12", "increasing"), ("f5_12", "shuffled")]}
+    keys = [("fs12", "increasing"), ("fs12", "shuffled"), ("f5_12", "increasing"), ("f5_12", "shuffled")]
+    rms = {k: float(np.sqrt(np.mean(_frame_bound(*k)[0] ** 2))) for k in keys}
+    free = {k: float(np.sqrt(np.mean(_frame_bound_free(*k) ** 2))) for k in keys}
     assert rms[("fs12", "increasing")] > 1.4, rms
+    assert min(free[("fs12", "increasing")], free[("fs12", "shuffled")]) > 1.4, free
     assert max(rms[("f5_12", "increasing")], rms[("f5_12", "shuffled")]) < 1.3, rms
+    assert max(free[("f5_12", "increasing")], free[("f5_12", "shuffled")]) < 1.35, free
+    assert all(free[k] >= rms[k] for k in keys)               # knowing the shapes can only help
     assert _frame_bound("fs12", "shuffled")[1][0] > 2.5e-3
+
+
+@pytest.mark.parametrize("order", ORDERS)
+def test_noisy_frame_within_reach_over_20_records(order):
+    """The reading of the 60 %-noise frame within reach (modes up to 12 Hz, fs 40 Hz, acceleration), seeds 1-20:
+    every mode found, none spurious, RMS damping error / limit pooled over the records <= 1.4 (measured 1.15
+    increasing, 1.31 shuffled; the bounds 1.26 / 1.31 with free shapes), and |f error| < 0.3 % for every mode on
+    >= 85 % of the records (measured 19 / 20 and 18 / 20: the 3 % mode at 1.78 Hz of the shuffled order has a
+    frequency std of 0.19 % at the bound, so one record in eight misses 0.3 % whatever the estimator)."""
+    norm, f_ok = [], []
+    for seed in range(1, 21):
+        fn, z, f_found, z_found, _ = _noisy_frame("f5_12", order, "acceleration", seed)
+        idx, spurious = _match(fn, f_found)
+        assert np.all(idx >= 0) and spurious == 0, (seed, f_found)
+        f_ok.append(bool(np.all(np.abs(f_found[idx] / fn - 1) < 3e-3)))
+        norm.append((z_found[idx] / z - 1) / (1 / np.sqrt(z * 2 * np.pi * fn * T_NOISY)))
+    assert np.sqrt(np.mean(np.square(norm))) <= 1.4
+    assert np.mean(f_ok) >= 0.85, f_ok

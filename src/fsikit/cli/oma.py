@@ -61,6 +61,11 @@ def register(sub) -> None:
     idf.add_argument("--estimator", choices=("whittle", "halfspectrum", "polymax", "ssi"), default="whittle",
                      help="final f/damping: Whittle ML of the modal spectrum on the periodogram, "
                           "half-spectrum fit, PolyMAX with the window correction, or covariance-driven SSI")
+    idf.add_argument("--response", choices=("auto", "free", "displacement", "velocity", "acceleration"),
+                     default="auto",
+                     help="what the channels measure, for the Whittle estimator's modal model (residue phases tied "
+                          "to the poles; all channels' periodogram matrix): auto = the likeliest, free = untied, "
+                          "projections only (mixed units)")
     idf.add_argument("--fs", type=float, default=None,
                      help="sampling frequency [Hz] of a CSV without time column (default: from the time column)")
     idf.add_argument("--truth", type=Path, default=None, metavar="FILE",
@@ -146,7 +151,7 @@ def _options(args: argparse.Namespace, channels: int):
                    lags=_int_or_auto(args.lags, "--lags"), window=window,
                    max_order=_int_or_auto(args.max_order, "--max-order"), min_order=args.min_order,
                    refs=_refs(args.refs, channels), refine=not args.no_refine, blocks=args.blocks,
-                   estimator=args.estimator, block_rows=args.block_rows)
+                   estimator=args.estimator, block_rows=args.block_rows, response=args.response)
 
 
 def _flagged(exc: InputError) -> InputError:

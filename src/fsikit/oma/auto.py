@@ -61,12 +61,13 @@ class Settings:
     beta: float
     chosen: dict = field(default_factory=dict)      # setting -> rule text, for the automatic ones
     passes: tuple = ()    # further detection passes of faster-decaying modes: (lags, LagWindow, max_order)
+    response: str = ""    # the Whittle estimator's residue phases: free or tied to a response, and why
 
     def as_dict(self) -> dict:
         return {"band": list(self.band), "lags": self.lags, "window": str(self.window),
                 "max_order": self.max_order, "block_rows": self.block_rows, "window_decay_rate": self.beta,
                 "passes": [{"lags": L, "window": str(w), "max_order": n} for L, w, n in self.passes],
-                "automatic": dict(self.chosen)}
+                "response": self.response, "automatic": dict(self.chosen)}
 
 
 def coarse_lags(n: int) -> int:

@@ -34,7 +34,7 @@ import numpy as np
 from scipy.stats import chi2
 
 from fsikit.errors import InputError
-from fsikit.oma import auto, polymax, shapes, spectra, ssi, whittle
+from fsikit.oma import auto, joint, polymax, shapes, spectra, ssi, whittle
 from fsikit.oma.halfspectrum import refine_poles
 
 __all__ = ["Options", "Mode", "PointEstimate", "Identification", "ESTIMATORS", "identify", "check_options",
@@ -61,6 +61,8 @@ class Options:
     statuses: tuple[str, ...] = ("s",)       # stabilisation labels of the candidate poles (polymax.select_physical)
     workers: int | None = None     # FFT threads (scipy.fft)
     criteria: polymax.StabCriteria = polymax.StabCriteria()
+    response: str = "auto"         # Whittle residue phases: "auto", "free", or tied for one of RESPONSES
+    matrix: bool = True            # Whittle: refine on all channels' periodogram matrix (tied phases, <= 12 ch)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -132,9 +134,14 @@ class _Estimate:
     ok: np.ndarray                        # the estimator's own value (else the detector's)
     blocks: np.ndarray                    # (K, n) corrected block poles (NaN: not found)
     lr: np.ndarray | None = None          # likelihood-ratio statistic of each pole (whittle.significance)
+    response: str = ""                    # the Whittle residue phases: free or tied, and why (_response)
+    matrix: np.ndarray | None = None      # the modes from all channels' periodogram matrix (joint.refine)
 
 
 ESTIMATORS = ("whittle", "halfspectrum", "polymax", "ssi")
+RESPONSES = {"displacement": 0, "velocity": 1, "acceleration": 2}
+TIE_LEVEL = 0.01        # a tied residue phase is kept unless the likelihood rejects it at this level
+AGREE = 5.0             # the matrix fit of a pole is kept within this many standard errors of its projection fit
 FALSE_ALARM = 1e-3      # chance that a pure-noise pole anywhere in the band passes the Whittle significance test
 
 
@@ -432,8 +439,9 @@ def _modal_filter(V: np.ndarray, noise: np.ndarray, r: int, others) -> tuple[np.
     return w, nulled
 
 
-def _projection_weights(lam, sp, floor, halfwidth) -> tuple[np.ndarray, np.ndarray]:
-    """Per mode, real channel weights (unit norm, ``(n, channels)``) and the neighbours they null ``(n, n)``.
+def _projection_weights(lam, sp, floor, halfwidth) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per mode, real channel weights (unit norm, ``(n, channels)``), the neighbours they null ``(n, n)`` and the
+    real shapes they are built from ``(n, channels)``.
 
     The shapes are the Eq. (I.51) residues, real-ised, in raw units; each channel's noise is its floor
     (:func:`fsikit.oma.whittle.fft_lines`). Mode ``r``'s weights are a modal filter (:func:`_modal_filter`)
@@ -450,7 +458,7 @@ def _projection_weights(lam, sp, floor, halfwidth) -> tuple[np.ndarray, np.ndarr
         near = [int(s) for s in np.argsort(d) if s != r and d[s] <= 2 * halfwidth * sig[r] + 6 * sig[s]]
         W[r], nulled = _modal_filter(V, floor, r, near)
         hold[r, nulled] = True
-    return W / np.linalg.norm(W, axis=1, keepdims=True), hold
+    return W / np.linalg.norm(W, axis=1, keepdims=True), hold, V
 
 
 def _lines(y, fs, lam, halfwidth, band, workers, floor=False):
@@ -463,18 +471,104 @@ def _lines(y, fs, lam, halfwidth, band, workers, floor=False):
     return (fgrid[keep],) + (res if floor else (res,))
 
 
-def _fit_projections(fk, Y, lam, W, fs, halfwidth, band, hold=None):
+def _fit_projections(fk, Y, lam, W, fs, halfwidth, band, hold=None, kind=None):
     """Whittle fits of every mode ``r`` on the periodogram of the projection ``W[r] @ y``: ``(lam, s, w, ok)``."""
-    out = whittle.whittle_poles(fk, np.abs(W @ Y) ** 2, lam, fs, halfwidth, band, own_rows=True, hold=hold)
+    out = whittle.whittle_poles(fk, np.abs(W @ Y) ** 2, lam, fs, halfwidth, band, own_rows=True, hold=hold,
+                                kind=kind)
     return tuple(np.diagonal(o).copy() for o in out)
 
 
-def _whittle_fit(w: _Work, lam0: np.ndarray):
-    """The Whittle fit of every mode on its projection of the whole record: ``(lam, s_std, w_std, ok, W, hold)``."""
+@dataclass
+class _Fit:
+    """The Whittle fit of a record: poles, Fisher errors, which modes it gave, and how."""
+
+    lam: np.ndarray
+    s_std: np.ndarray
+    w_std: np.ndarray
+    ok: np.ndarray
+    W: np.ndarray                 # each mode's projection weights (channels)
+    hold: np.ndarray              # the neighbours each projection nulls
+    kind: int | None              # the response the projections' residue phases are tied to (None: free)
+    why: str
+    psi: np.ndarray               # shapes (n, channels) of the matrix fit (the projections' shapes if none)
+    matrix: np.ndarray            # the modes whose values come from the periodogram matrix (joint.refine)
+    matrix_kind: int | None = None
+    tried: bool = False           # the periodogram-matrix fit was run
+
+
+def _whittle_fit(w: _Work, lam0: np.ndarray) -> _Fit:
+    """The Whittle fit of every mode on its projection of the channels (residue phases free), then
+
+    * with 2 .. :data:`fsikit.oma.joint.MAX_CHANNELS` channels: on the periodogram matrix of all channels
+      (:func:`fsikit.oma.joint.refine`, started from the projections' poles and shapes; the response, of
+      ``response="auto"``, the likeliest of displacement, velocity and acceleration); a mode whose matrix fit
+      fails (not converged, or content the model lacks) keeps its projection value;
+    * else on the projections with the residue phases tied where the likelihood allows (:func:`_response`)."""
     hw, band = w.opts.halfwidth, w.st.band
     fk, Y, floor = _lines(w.y, w.fs, lam0, hw, band, w.opts.workers, floor=True)
-    W, hold = _projection_weights(lam0, w.sp, floor, hw)
-    return _fit_projections(fk, Y, lam0, W, w.fs, hw, band, hold) + (W, hold)
+    W, hold, V = _projection_weights(lam0, w.sp, floor, hw)
+    lam, s_std, w_std, ok = _fit_projections(fk, Y, lam0, W, w.fs, hw, band, hold)
+    start = np.where(ok, lam, lam0)
+    opt = w.opts.response
+    kinds = [0, 1, 2] if opt == "auto" else [] if opt == "free" else [RESPONSES[opt]]
+    nomatrix = np.zeros(lam.size, dtype=bool)
+    if not (w.opts.matrix and kinds and 2 <= w.y.shape[0] <= joint.MAX_CHANNELS):
+        fits, kind, why = _response(w, fk, np.abs(W @ Y) ** 2, start, hold)
+        lam, s_std, w_std, okk = fits[kind]
+        back = ~okk & fits[None][3]          # a mode whose tied fit failed keeps its free one
+        lam, s_std, w_std = (np.where(back, b, a) for a, b in zip((lam, s_std, w_std), fits[None][:3]))
+        return _Fit(lam, s_std, w_std, okk | back, W, hold, kind, why, V, nomatrix)
+    lj, sj, wj, matrix, psi, kind = joint.refine(w.y, w.fs, start, V, kinds, hw, band, w.opts.workers)
+    with np.errstate(invalid="ignore"):     # two consistent estimates of one pole differ by less than the larger
+        far = (np.abs(lj.real - lam.real) > AGREE * np.fmax(s_std, sj)) | (np.abs(lj.imag - lam.imag)
+                                                                          > AGREE * np.fmax(w_std, wj))
+    matrix &= ~(ok & far)                   # error: else the matrix model is not the record's (noise-free, ...)
+    name = {v: k for k, v in RESPONSES.items()}[kind]
+    lam, s_std, w_std = (np.where(matrix, a, b) for a, b in zip((lj, sj, wj), (lam, s_std, w_std)))
+    how = "given" if opt != "auto" else "the likeliest of the three"
+    if not matrix.any():
+        return _Fit(lam, s_std, w_std, ok, W, hold, None, f"free (the periodogram-matrix fit as {name}, {how}, "
+                    "did not hold: each mode's projection with free residue phases)", V, nomatrix, tried=True)
+    why = (f"{name} ({how}; {int(matrix.sum())} of {lam.size} modes from the periodogram matrix of all channels"
+           + ("" if matrix.all() else ", the others from their projection with free residue phases") + ")")
+    return _Fit(lam, s_std, w_std, ok | matrix, W, hold, None, why, psi, matrix, kind, tried=True)
+
+
+def _response(w: _Work, fk, P, start, hold):
+    """Residue phases free or tied to the poles (:func:`fsikit.oma.whittle.tied_phase`) for a displacement,
+    velocity or acceleration response: ``(fits, kind, why)``, ``fits[k] = (lam, s_std, w_std, ok)`` of one joint
+    pass from ``start`` on the same windows for each candidate ``k`` (None: free).
+
+    Used where the periodogram matrix is not (one channel, more than :data:`fsikit.oma.joint.MAX_CHANNELS`, or
+    ``matrix=False``). ``response="auto"``: the tie of the three that the likelihood prefers is kept unless its
+    likelihood ratio against the free phases, summed over the windows, exceeds the chi-square quantile (one
+    degree of freedom per residue phase a tie fixes, the target's and its neighbours') at :data:`TIE_LEVEL`
+    (modes of a classical structure under uncorrelated or nulled loads follow the tie; mixed units or a mode's
+    projection still holding a correlated neighbour do not). A tied phase costs no parameter:
+    on the 60 %-noise frame the 4.5 % mode's frequency scatter went from 0.20 % to 0.14 %."""
+    hw, band, opt = w.opts.halfwidth, w.st.band, w.opts.response
+    cands = {"auto": [None, 0, 1, 2], "free": [None]}.get(opt, [RESPONSES.get(opt)])
+    fits, nll, lines, dof = {}, {}, {}, None
+    for k in cands:
+        d: dict = {}
+        out = whittle.whittle_poles(fk, P, start, w.fs, hw, band, own_rows=True, hold=hold, kind=k, passes=1,
+                                    joint=True, diag=d)
+        fits[k] = tuple(np.diagonal(o).copy() for o in out)
+        nll[k], lines[k] = np.diagonal(d["nll"]).copy(), d["lines"]
+        dof = d["phases"] if k is None else dof
+    names = {v: n for n, v in RESPONSES.items()}
+    if opt != "auto":
+        return fits, cands[0], f"{opt} (given; each mode's projection of the channels)"
+    both = {k: fits[k][3] & fits[None][3] & np.all(lines[k] == lines[None], axis=1) for k in (0, 1, 2)}
+    lr = {k: 2.0 * float(np.sum(nll[k][both[k]] - nll[None][both[k]])) for k in (0, 1, 2)}
+    k = min(lr, key=lambda j: (-int(both[j].sum()), lr[j]))
+    m = int(dof[both[k]].sum())
+    if m == 0 or lr[k] > chi2.isf(TIE_LEVEL, m):
+        return fits, None, (f"free (the likeliest tie, {names[k]}, rejected: likelihood ratio {lr[k]:.3g}, "
+                            f"{m} phases)" if m else "free (no mode fitted)")
+    return fits, k, (f"{names[k]} (residue phases tied to the poles; likelihood ratio against free phases "
+                     f"{lr[k]:.3g} for {m} phases, {names[min((j for j in lr if j != k), key=lr.get)]} "
+                     f"{min(v for j, v in lr.items() if j != k):.3g})")
 
 
 def _est_whittle(w: _Work, progress) -> _Estimate:
@@ -483,16 +577,22 @@ def _est_whittle(w: _Work, progress) -> _Estimate:
     if not lam0.size:
         return _est_detector(w, progress)
     hw, band = w.opts.halfwidth, w.st.band
-    lam, s_std, w_std, ok, W, hold = _whittle_fit(w, lam0)
-    start = np.where(ok, lam, lam0)
+    ft = _whittle_fit(w, lam0)
+    start = np.where(ft.ok, ft.lam, lam0)
     fk, Y = _lines(w.y, w.fs, start, hw, band, w.opts.workers)
-    lr = whittle.significance(fk, np.abs(W @ Y) ** 2, start, w.fs, hw, band, hold)
+    lr = whittle.significance(fk, np.abs(ft.W @ Y) ** 2, start, w.fs, hw, band, ft.hold, kind=ft.kind)
     blk = []
-    for yb in progress(_blocks(w), desc="blocks"):
-        fb, Yb = _lines(yb, w.fs, start, hw, band, w.opts.workers)
-        lb, _, _, okb = _fit_projections(fb, Yb, start, W, w.fs, hw, band, hold)
+    for yb in progress(_blocks(w), desc="blocks"):      # each block through the same estimator
+        lb, okb = np.full(lam0.size, np.nan + 0j), np.zeros(lam0.size, dtype=bool)
+        if not ft.matrix.all():
+            fb, Yb = _lines(yb, w.fs, start, hw, band, w.opts.workers)
+            lb, _, _, okb = _fit_projections(fb, Yb, start, ft.W, w.fs, hw, band, ft.hold, ft.kind)
+        if ft.matrix.any():
+            lj, _, _, okj = joint.refine(yb, w.fs, start, ft.psi, ft.matrix_kind, hw, band, w.opts.workers)[:4]
+            lb, okb = np.where(ft.matrix, lj, lb), np.where(ft.matrix, okj, okb)
         blk.append(np.where(okb, lb, np.nan))
-    return _Estimate(lam, s_std, w_std, ok, np.array(blk, dtype=complex).reshape(len(blk), lam0.size), lr)
+    blk = np.array(blk, dtype=complex).reshape(len(blk), lam0.size)
+    return _Estimate(ft.lam, ft.s_std, ft.w_std, ft.ok, blk, lr, ft.why, ft.matrix if ft.tried else None)
 
 
 def _pooled(r2: np.ndarray) -> float:
@@ -528,7 +628,8 @@ def _scaled_bound(w: _Work, lam: np.ndarray, blk: np.ndarray) -> tuple[np.ndarra
 
     NaN where the Whittle fit fails.
     """
-    lw, s_b, w_b, ok = _whittle_fit(w, lam)[:4]
+    ft = _whittle_fit(w, lam)
+    lw, s_b, w_b, ok = ft.lam, ft.s_std, ft.w_std, ft.ok
     s_b, w_b = np.where(ok, s_b, np.nan), np.where(ok, w_b, np.nan)
     out = []
     for part, bound in ((lambda x: -x.real, s_b), (lambda x: x.imag, w_b)):
@@ -594,6 +695,9 @@ def _modes(w: _Work, est: _Estimate, hs_damping: np.ndarray):
         if not est.ok[i]:
             name = w.detector
             note = f"{w.opts.estimator} fit did not converge to a pole near the {w.detector} one: {w.detector} value"
+        elif est.matrix is not None:
+            note = ("all channels' periodogram matrix" if est.matrix[i] else
+                    "its projection of the channels (the periodogram-matrix fit did not hold)")
         fisher = np.isfinite(est.s_std[i]) and est.ok[i]
         nu = int(np.isfinite(est.blocks[:, i]).sum()) - 1 if est.blocks.ndim == 2 else 0
         t = np.sqrt(nu / (nu - 2)) if nu >= 3 else 1.0      # std of the t-distributed error (nu dof)
@@ -689,4 +793,5 @@ def identify(y: np.ndarray, fs: float, opts: Options = Options(), progress=lambd
     Hfit = shapes.lsfd_residues(sp.f, sp.half, lam - sp.beta)[3] if sel else sp.half * 0
     points = per_point(w, lam, progress) if opts.per_point else []
     blk_z = polymax.pole_to_modal(est.blocks)[1] if sel else np.zeros((len(_blocks(w)), 0))
+    st = replace(st, response=est.response)
     return Identification(modes, points, sp, stab, Hfit, len(_blocks(w)), blk_z, st, w.detector)

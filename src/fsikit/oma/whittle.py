@@ -18,8 +18,8 @@ input's direct feed-through only change ``R_0``). Its spectrum is therefore exac
 (``theta = omega dt``): the pole-residue model with the conjugate poles, which stays exact at any
 damping and any sampling rate. Symmetric Lorentzians (the model of earlier versions) are its
 lightly damped limit and are biased by several % at percent-level damping. Near the Nyquist frequency the
-sampled model assumes the alias band folded in, which an anti-alias filtered record lacks: there the fit uses
-the continuous-time spectrum with the mirror image as free background (``MIRROR_BANDWIDTHS``). Each fit covers
+sampled model assumes the alias band folded in, which an anti-alias filtered record lacks: there the window is
+also fitted with the continuous-time spectrum and the likelier model is kept (``MIRROR_BANDWIDTHS``). Each fit covers
 ``+- halfwidth`` half-power bandwidths around its target pole, holds every other pole inside
 that window (neighbouring modes) and a linear background for the modes outside it (a wider
 window pins down the residue from the tails, and so the decay rate from the peak: on the virtual
@@ -40,8 +40,11 @@ __all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "real_res
            "whittle_poles"]
 
 
-# A target this close (half-power bandwidths sigma / pi) to its mirror image fs - f is fitted with the continuous-time
-# model and the image as free background (``model="image"``): right whether or not the record was anti-alias filtered.
+# A target this close (half-power bandwidths sigma / pi) to its mirror image fs - f is fitted with both the sampled
+# and the continuous-time model, and the likelier is kept: right whether or not the record was anti-alias filtered
+# (the continuous model with the image as free background, ``model="image"``, is right for both too but costs its
+# two parameters: the 4.5 % mode at 0.9 x Nyquist of the 60 %-noise frame scattered 4.2 x the limit with it, 3.2 x
+# with the choice and tied residue phases, projections only).
 # The sampled model on an anti-alias filtered record: -1.3 % in f at 2.5 bandwidths, -10.5 % in damping at 12,
 # -5 % at 25 (tests/oma/test_oma_whittle.py::test_mode_near_nyquist_unbiased).
 MIRROR_BANDWIDTHS = 40.0
@@ -124,9 +127,26 @@ def _xgrid(f):
     return (f - c) / h
 
 
-def _evaluate(f, fs, th, sig0, om0, deriv=False, model="sampled"):
+def _tied_phase(th, npole, sig0, om0, tie):
+    """Residue phase ``phi = tie arctan(sigma / omega)`` of every pole and its derivatives in ``(u, v)``."""
+    sig = sig0 * np.exp(th[:, :npole])
+    om = om0 + th[:, npole:2 * npole] * sig0
+    x = sig / om
+    dphi = tie / (1.0 + x ** 2)
+    return tie * np.arctan(x), dphi * x, -dphi * x * sig0 / om
+
+
+def _evaluate(f, fs, th, sig0, om0, deriv=False, model="sampled", tie=None):
+    """Spectrum (B, nk) and, with ``deriv``, its Jacobian (B, nk, params). ``tie`` (a number ``2 p - 1``): every
+    residue is ``C_r = A_r exp(i phi_r)`` with the phase of :func:`tied_phase`, ``A_r`` in the slot of ``Re C_r``
+    (the slot of ``Im C_r`` unused)."""
     npole = sig0.size
     x = _xgrid(f)
+    if tie is not None:
+        phi, phu, phv = _tied_phase(th, npole, sig0, om0, tie)
+        amp = th[:, 2 * npole:3 * npole].copy()
+        th = th.copy()
+        th[:, 2 * npole:3 * npole], th[:, 3 * npole:4 * npole] = amp * np.cos(phi), amp * np.sin(phi)
     Ca, Cb, d = _terms(f, fs, th, npole, sig0, om0, deriv, model != "sampled")
     X = _background(f, fs, x, th.shape[1] - 4 * npole, sig0, om0, model == "image")
     S = (np.einsum("bkp,bp->bk", Ca, th[:, 2 * npole:3 * npole])
@@ -134,7 +154,26 @@ def _evaluate(f, fs, th, sig0, om0, deriv=False, model="sampled"):
     if not deriv:
         return S
     B, nk = S.shape
+    if tie is not None:
+        c, s = np.cos(phi)[:, None, :], np.sin(phi)[:, None, :]
+        turn = amp[:, None, :] * (c * Cb - s * Ca)
+        d = [d[0] + turn * phu[:, None, :], d[1] + turn * phv[:, None, :]]
+        Ca = c * Ca + s * Cb
     return S, np.concatenate([d[0], d[1], Ca, Cb, np.broadcast_to(X, (B,) + X.shape)], axis=2)
+
+
+def tied_phase(lam: np.ndarray, kind: int) -> np.ndarray:
+    """Phase [rad] of the residue ``C_r`` of a classical mode under a white load: ``(2 p - 1) arctan(sigma / omega)``.
+
+    The correlation of the displacement of one mode, ``R(tau) ~ e^{-sigma tau} (cos omega tau + sigma / omega
+    sin omega tau)`` (``tau >= 0``), is ``C e^{lambda tau} + conj`` with ``C ~ 1 - i sigma / omega``; the ``p``-th
+    derivative (``p`` = 0, 1, 2: displacement, velocity, acceleration) has ``R_p = (-1)^p R^{(2p)}``, so
+    ``C_p = (-1)^p lambda^{2p} C``: phase ``(2 p - 1) arctan(sigma / omega)`` (mod 2 pi). The same ``C`` holds for
+    the sampled correlation (``tau = k dt``). Modes whose loads are correlated add, at each pole, the cross terms
+    of the other modes, of any phase: they vanish on a projection that nulls those modes.
+    """
+    lam = np.asarray(lam, dtype=complex)
+    return (2 * int(kind) - 1) * np.arctan(np.abs(lam.real) / lam.imag)
 
 
 def _powers(x, nb):
@@ -155,13 +194,16 @@ def _background(f, fs, x, nb, sig0, om0, image):
     return np.concatenate([_powers(x, nb - 2), Ca[0], Cb[0]], axis=1)
 
 
-def _init_linear(f, fs, P, sig0, om0, nb, lin_cols, model="sampled"):
+def _init_linear(f, fs, P, sig0, om0, nb, lin_cols, model="sampled", tie=None):
     """Residues and background for the start poles: iteratively re-weighted least squares on ``P``
     (only the linear parameters ``lin_cols``, indices from ``2 npole``; the others stay 0)."""
     B, nk = P.shape
     npole = sig0.size
     th = np.zeros((B, 4 * npole + nb))
     Ca, Cb, _ = _terms(f, fs, th, npole, sig0, om0, False, model != "sampled")
+    if tie is not None:
+        phi = _tied_phase(th, npole, sig0, om0, tie)[0][:, None, :]
+        Ca = np.cos(phi) * Ca + np.sin(phi) * Cb
     X = _background(f, fs, _xgrid(f), nb, sig0, om0, model == "image")
     C = np.concatenate([Ca, Cb, np.broadcast_to(X, (B,) + X.shape)], axis=2)[:, :, lin_cols - 2 * npole]
     W = np.full((B, nk), 1.0)
@@ -181,7 +223,8 @@ def _init_linear(f, fs, P, sig0, om0, nb, lin_cols, model="sampled"):
 
 def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, background: int = 2,
                max_iter: int = 100, free: np.ndarray | None = None, diag: dict | None = None,
-               model: str = "sampled", real: np.ndarray | None = None, init: np.ndarray | None = None):
+               model: str = "sampled", real: np.ndarray | None = None, init: np.ndarray | None = None,
+               kind: int | None = None):
     """Whittle fit of the modal spectrum with poles ``lam0`` [rad/s] to periodograms ``P (B, nk)`` on lines ``f``.
 
     ``free`` (n,) marks the poles that are fitted (default all); the others keep ``lam0`` (their
@@ -194,7 +237,9 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     of the module docstring), ``"continuous"`` (the continuous-time spectrum, :func:`_terms`: a record behind an
     ideal anti-alias filter) or ``"image"`` (continuous, plus the mirror image of the pole nearest Nyquist as free
     background, :func:`_background`: right for both). ``init`` (B, 4 n + nb): a start for the parameters (``diag``
-    receives the final ones as ``theta``) instead of the linear least-squares one.
+    receives the final ones as ``theta``) instead of the linear least-squares one. ``kind`` (0, 1, 2): every
+    residue's phase is tied to its pole for a displacement, velocity or acceleration response
+    (:func:`tied_phase`; one real amplitude per pole, ``real`` ignored).
     """
     P = np.atleast_2d(np.asarray(P, dtype=float))
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
@@ -203,12 +248,19 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     scale = P.mean(axis=1, keepdims=True)
     Pn = P / scale
     real = np.zeros(n, dtype=bool) if real is None else np.asarray(real, dtype=bool)
+    tie = None if kind is None else 2.0 * int(kind) - 1.0
+    if tie is not None:
+        real = np.ones(n, dtype=bool)           # one real amplitude per pole, its phase tied to the pole
     nb = background + (2 if model == "image" else 0)
     lin_cols = np.concatenate([np.arange(2 * n, 3 * n), 3 * n + np.flatnonzero(~real), np.arange(4 * n, 4 * n + nb)])
-    th = _init_linear(f, fs, Pn, sig0, om0, nb, lin_cols, model) if init is None else np.array(init, dtype=float)
+    th = _init_linear(f, fs, Pn, sig0, om0, nb, lin_cols, model, tie) if init is None else np.array(init, dtype=float)
     free = np.ones(n, dtype=bool) if free is None else np.asarray(free, dtype=bool)
     cols = np.concatenate([np.flatnonzero(free), n + np.flatnonzero(free), lin_cols])
-    S, J = _evaluate(f, fs, th, sig0, om0, deriv=True, model=model)
+    S, J = _evaluate(f, fs, th, sig0, om0, deriv=True, model=model, tie=tie)
+    bad = ~np.all(S > 0, axis=1)
+    if init is not None and bad.any():              # a start off the model's positive cone: the linear one
+        th[bad] = _init_linear(f, fs, Pn[bad], sig0, om0, nb, lin_cols, model, tie)
+        S[bad], J[bad] = _evaluate(f, fs, th[bad], sig0, om0, deriv=True, model=model, tie=tie)
     J = J[:, :, cols]
     nll = np.sum(np.log(S) + Pn / S, axis=1)
     nu = np.full(P.shape[0], 1e-3)
@@ -227,7 +279,7 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
         step[~active] = 0.0
         trial = th + step
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            St, Jt = _evaluate(f, fs, trial, sig0, om0, deriv=True, model=model)
+            St, Jt = _evaluate(f, fs, trial, sig0, om0, deriv=True, model=model, tie=tie)
             Jt = Jt[:, :, cols]
             ok = np.all(St > 0, axis=1) & np.all(np.abs(trial[:, :n]) < np.log(20.0), axis=1)
             nllt = np.where(ok, np.sum(np.log(np.where(St > 0, St, 1.0)) + Pn / np.where(St > 0, St, 1.0), axis=1),
@@ -294,7 +346,8 @@ def window_lines(f: np.ndarray, lam: complex, halfwidth: float, limits=None, oth
 
 def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, halfwidth: float = 25.0,
                   limits: tuple[float, float] | None = None, targets=None, background: int = 2,
-                  own_rows: bool = False, passes: int = 2, hold: np.ndarray | None = None):
+                  own_rows: bool = False, passes: int = 2, hold: np.ndarray | None = None,
+                  kind: int | None = None, joint: bool | None = None, diag: dict | None = None):
     """Refine poles ``lam0`` [rad/s] (window-free, i.e. corrected) on periodograms ``P`` ((B,) nf) on lines ``f``.
 
     One fit per target pole (default all) over its window (``+- halfwidth`` half-power bandwidths,
@@ -310,12 +363,19 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
     ``hold[r, s]`` keeps neighbour ``s`` fixed in the fit of ``r`` in every pass (a neighbour the rows of
     ``r`` do not see, e.g. nulled by a modal filter: its pole is not identifiable there, and its peak
     does not close the window: it stays in the model with its pole at the previous pass's estimate).
+    ``kind`` (0, 1, 2): the residues' phases are tied to their poles (:func:`tied_phase`) for a displacement,
+    velocity or acceleration response. ``joint`` (default ``passes > 1``): the last pass fits the neighbours'
+    poles too. A ``diag`` dict receives ``nll`` (B, n), each target's negative log-likelihood in its window (NaN
+    where not fitted), ``lines`` (n, 2), the first and past-the-last line of each target's window (-1: none:
+    likelihoods compare between models on the same lines only) and ``phases`` (n,), the residue phases a tie
+    would fix in each window (its poles whose residue is not held real).
     """
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
     hold = np.zeros((lam0.size, lam0.size), dtype=bool) if hold is None else np.asarray(hold, dtype=bool)
-    joint = passes > 1
+    joint = passes > 1 if joint is None else bool(joint)
     if passes > 1:
-        first = whittle_poles(f, P, lam0, fs, halfwidth, limits, targets, background, own_rows, passes - 1, hold)
+        first = whittle_poles(f, P, lam0, fs, halfwidth, limits, targets, background, own_rows, passes - 1, hold,
+                              kind)
         ok = first[3].any(axis=0)
         best = np.array([first[0][np.argmax(first[3][:, r]), r] if ok[r] else lam0[r] for r in range(lam0.size)])
         lam0 = np.where(ok, best, lam0)
@@ -326,28 +386,36 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
     out = np.broadcast_to(lam0, (B, n)).copy()
     s_std, w_std = np.full((B, n), np.nan), np.full((B, n), np.nan)
     good = np.zeros((B, n), dtype=bool)
+    nll, span, phases = np.full((B, n), np.nan), np.full((n, 2), -1), np.zeros(n, dtype=int)
     for r0 in (range(n) if targets is None else targets):
         sl = window_lines(f, lam0[r0], halfwidth, limits, lam0[~hold[r0]])
         rows = np.array([r0]) if own_rows else np.arange(B)
-        res = _fit_target(f[sl], P[rows, sl], fs, lam0, r0, background, joint, hold[r0])
+        res = _fit_target(f[sl], P[rows, sl], fs, lam0, r0, background, joint, hold[r0], kind)
         if res is not None and hold[r0].any():
-            cut = _misfit_cut(f[sl], res[-1], lam0[r0].imag / (2 * np.pi))
+            cut = _misfit_cut(f[sl], res[2], lam0[r0].imag / (2 * np.pi))
             if cut is not None:         # an unmodelled peak (an undetected mode) in the opened window: leave it out
                 sl = slice(sl.start + cut.start, sl.start + cut.stop)
-                res = _fit_target(f[sl], P[rows, sl], fs, lam0, r0, background, joint, hold[r0])
+                res = _fit_target(f[sl], P[rows, sl], fs, lam0, r0, background, joint, hold[r0], kind)
         if res is None:
             continue
         fk, (lam, ss, ws, conv), k = f[sl], res[0], res[1]
+        nll[rows, r0], span[r0], phases[r0] = res[3], (sl.start, sl.stop), res[4]
         sig, sig0 = -lam[:, k].real, abs(lam0[r0].real)
         ok = conv & (sig < 5 * sig0) & (sig > sig0 / 5) & np.isfinite(ss[:, k])
         ok &= (lam[:, k].imag >= 2 * np.pi * fk[0]) & (lam[:, k].imag <= 2 * np.pi * fk[-1])
         out[rows[ok], r0], s_std[rows[ok], r0], w_std[rows[ok], r0] = lam[ok, k], ss[ok, k], ws[ok, k]
         good[rows, r0] = ok
+    if diag is not None:
+        diag["nll"], diag["lines"], diag["phases"] = nll, span, phases
     return out, s_std, w_std, good
 
 
-def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r):
-    """One window's fit for target ``r0``: ``((lam, s, w, conv), k, ratio)`` (``k`` its column) or None."""
+def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r, kind=None):
+    """One window's fit for target ``r0``: ``((lam, s, w, conv), k, ratio, nll, phases)`` (``k`` its column,
+    ``phases`` its poles whose residue is not held real) or None.
+
+    Near the Nyquist frequency (``MIRROR_BANDWIDTHS``) the sampled and the continuous-time model are both fitted
+    and each row keeps the likelier (same lines, same parameters): a sampled record or an anti-alias filtered one."""
     if fk.size < 12:
         return None
     near = np.abs(lam0.real) * 6
@@ -358,17 +426,26 @@ def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r):
     fi = lam0[inside].imag / (2 * np.pi)
     seen = (fi >= fk[0]) & (fi <= fk[-1])          # a neighbour's pole is fitted only with its peak inside
     free = (inside == r0) | (joint & ~hold_r[inside] & seen)
-    diag: dict = {}
+    real = real_residues(lam0[inside], 1.0 / (fk[1] - fk[0]))
     near_nyquist = fs - lam0[r0].imag / np.pi <= MIRROR_BANDWIDTHS * abs(lam0[r0].real) / np.pi
-    fit = fit_window(fk, P, fs, lam0[inside], background, free=free, diag=diag,
-                     model="image" if near_nyquist else "sampled",
-                     real=real_residues(lam0[inside], 1.0 / (fk[1] - fk[0])))
-    return fit, int(np.flatnonzero(inside == r0)[0]), diag.get("ratio")
+    best = None
+    for model in (("sampled", "continuous") if near_nyquist else ("sampled",)):
+        diag: dict = {}
+        fit = fit_window(fk, P, fs, lam0[inside], background, free=free, diag=diag, model=model, real=real,
+                         kind=kind)
+        if best is None:
+            best = [fit, diag["ratio"], diag["nll"]]
+            continue
+        better = diag["nll"] < best[2]        # the model the record follows (sampled, or anti-alias filtered)
+        best[0] = tuple(np.where(better[:, None] if o.ndim == 2 else better, o, b) for o, b in zip(fit, best[0]))
+        best[1] = np.where(better[:, None], diag["ratio"], best[1])
+        best[2] = np.where(better, diag["nll"], best[2])
+    return best[0], int(np.flatnonzero(inside == r0)[0]), best[1], best[2], int(np.count_nonzero(~real))
 
 
 def significance(f: np.ndarray, P: np.ndarray, lam: np.ndarray, fs: float, halfwidth: float = 25.0,
                  limits: tuple[float, float] | None = None, hold: np.ndarray | None = None,
-                 background: int = 2) -> np.ndarray:
+                 background: int = 2, kind: int | None = None) -> np.ndarray:
     """Likelihood-ratio statistic of every pole of ``lam`` [rad/s] in its own Whittle window: ``(n,)``.
 
     Row ``r`` of ``P`` (``(n, nf)`` on lines ``f`` [Hz]) is pole ``r``'s periodogram (its projection of the
@@ -404,7 +481,7 @@ def significance(f: np.ndarray, P: np.ndarray, lam: np.ndarray, fs: float, halfw
             free = (sub != r) & ~hold[r, sub] & (fi >= fk[0]) & (fi <= fk[-1])
             moved = fit_window(fk, P[r:r + 1, sl], fs, lam[sub], background, free=free, diag=d,
                                model="image" if nearest else "sampled", init=init,
-                               real=real_residues(lam[sub], 1.0 / (fk[1] - fk[0])))[0][0]
+                               real=real_residues(lam[sub], 1.0 / (fk[1] - fk[0])), kind=kind)[0][0]
             if init is None and np.any(np.abs(moved - lam[r]) < np.maximum(-moved.real, -lam[r].real)):
                 nll = [np.nan]          # a neighbour moved onto pole r (the same mode): no model without it
                 break

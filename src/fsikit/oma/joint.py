@@ -1,0 +1,384 @@
+"""Whittle maximum likelihood on the periodogram matrix of all channels, with the modal model of the spectrum.
+
+The DFT vectors ``Y_k`` of a stationary Gaussian record at its resolution ``1/T`` are nearly independent,
+complex Gaussian with the spectral matrix ``S(omega_k)`` as covariance (scaled as
+:func:`fsikit.oma.whittle.periodogram`: ``E |Y_k|^2 = S``), so Whittle's likelihood of every channel at once is
+
+    -log L = sum_k [ log det S_k + Y_k^H S_k^-1 Y_k ].
+
+Model: classical (real) modes under uncorrelated white modal loads, seen through white or smooth noise,
+
+    S(omega) = sum_r psi_r psi_r^T s_r(omega) + B + diag(b x),
+    s_r(omega) = omega^{2p} / |(i omega - lambda_r)(i omega - conj lambda_r)|^2 / s_r0
+
+(``p`` = 0, 1, 2 for a displacement, velocity or acceleration response, ``s_r0`` the start pole's peak
+value; the shape ``psi_r`` carries the mode's amplitude). The background is a constant symmetric matrix ``B``
+(the noise, and the modes outside the fitted lines: their tails, for an acceleration the constant
+``psi psi^T`` of every mode far below) with a slope ``b`` of each channel's noise over the lines (``x``
+normalised to -1 .. 1). ``aliased=True`` sums ``s_r`` over the images ``omega + m omega_s``, ``|m| <=`` :data:`ALIASES`
+(the sampled process without an anti-alias filter; displacement and velocity only). This is the model of the
+records' Cramer-Rao bound: a scalar projection of the channels (:mod:`fsikit.oma.whittle` on a modal filter)
+reaches it for an isolated mode, but loses what the other channels know about the noise where modes overlap
+(on the 60 %-noise frame: 4.5 % modes at 2.0-2.2 x the finite-record limit against a bound of 1.5).
+
+Modes are fitted in clusters: those whose ``+- halfwidth`` half-power bandwidth windows overlap share one
+fit over the union of their windows (their poles, shapes and the channels' noise free); Fisher scoring with
+Levenberg-Marquardt damping, analytic derivatives, batched over lines. The inverse Fisher information gives
+every pole's standard error with the shapes and the noise free. Cost per iteration ``lines x params^2 x
+channels^2``: used up to :data:`MAX_CHANNELS` channels.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fsikit.oma import whittle
+
+__all__ = ["MAX_CHANNELS", "ALIASES", "BIN_FRACTION", "bins", "clusters", "fit_cluster", "fit_matrix", "refine",
+           "misfit"]
+
+MAX_CHANNELS = 12
+ALIASES = 4
+BIN_FRACTION = 0.05
+NLL_TOL = 1e-3          # converged when a step lowers -log L by less (the poles then move < 0.05 of their std)
+QUICK_ITER = 6          # iterations of each response's fit when the likeliest response is chosen
+_CHUNK = 4096
+
+
+def _modal(w, fs, sig, om, p, aliased):
+    """``s (K, n)`` of the module docstring (unnormalised) and its derivatives in sigma and omega [rad/s]."""
+    s = np.zeros((w.size, sig.size))
+    dsig, dom = np.zeros_like(s), np.zeros_like(s)
+    for m in (range(-ALIASES, ALIASES + 1) if aliased else (0,)):
+        wm = (w + m * 2 * np.pi * fs)[:, None]
+        a = sig ** 2 + om ** 2 - wm ** 2
+        D = a ** 2 + 4 * sig ** 2 * wm ** 2
+        t = wm ** (2 * p) / D
+        s += t
+        dsig -= t * (4 * a * sig + 8 * sig * wm ** 2) / D
+        dom -= t * 4 * a * om / D
+    return s, dsig, dom
+
+
+def clusters(lam: np.ndarray, halfwidth: float, limits: tuple[float, float]) -> list[tuple[float, float, list]]:
+    """Modes ``lam`` [rad/s] whose windows (``+- halfwidth`` half-power bandwidths ``sigma / pi`` [Hz], inside
+    ``limits``) overlap: ``[(lo, hi, members)]`` [Hz], in frequency order."""
+    f0, bw = lam.imag / (2 * np.pi), halfwidth * np.abs(lam.real) / np.pi
+    lo, hi = np.maximum(f0 - bw, limits[0]), np.minimum(f0 + bw, limits[1])
+    out: list = []
+    for r in np.argsort(f0):
+        if out and lo[r] <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], hi[r]), out[-1][2] + [int(r)])
+        else:
+            out.append((float(lo[r]), float(hi[r]), [int(r)]))
+    return out
+
+
+class _Model:
+    """The spectral matrix of the module docstring on lines ``w`` [rad/s] for parameters ``theta``:
+    ``u, v`` (the poles ``lam0`` moved: ``sigma = sigma_0 e^u``, ``omega = omega_0 + v sigma_0``), the shapes
+    ``psi (n, c)``, the amplitudes ``q`` of the modes outside the lines (poles ``lam_out``, unit shapes
+    ``dir_out`` fixed: their tails), the background ``B`` (upper triangle) and the slopes ``b``."""
+
+    def __init__(self, w, fs, lam0, p, aliased, nch, lam_out=(), dir_out=None, full=True, span=None, weight=None):
+        self.w, self.fs, self.p, self.aliased, self.c = w, fs, p, aliased, nch
+        self.m = np.ones(w.size) if weight is None else np.asarray(weight, dtype=float)   # lines in each bin
+        self.sig0, self.om0, self.n = np.abs(lam0.real), lam0.imag, lam0.size
+        peak = _modal(self.om0, fs, self.sig0, self.om0, p, aliased)[0]
+        self.norm = 1.0 / np.diag(peak)                         # s_r0: each start pole's peak
+        lo, hi = (w[0], w[-1]) if span is None else span
+        self.x = (w - 0.5 * (lo + hi)) / max(0.5 * (hi - lo), 1e-300)
+        self.iu = np.triu_indices(nch) if full else (np.arange(nch), np.arange(nch))
+        lam_out = np.asarray(lam_out, dtype=complex)
+        self.no = lam_out.size
+        if self.no:
+            sg, om = np.abs(lam_out.real), lam_out.imag
+            self.s_out = _modal(w, fs, sg, om, p, aliased)[0] / np.diag(_modal(om, fs, sg, om, p, aliased)[0])
+            self.outer_out = dir_out[:, :, None] * dir_out[:, None, :]
+        self.off = np.cumsum([0, self.n, self.n, self.n * nch, self.no, self.iu[0].size, nch])
+        self.size = int(self.off[-1])
+
+    def split(self, th):
+        """``(u, v, psi (n, c), q (n_out,), B (c, c) constant background, slope (c,) of its diagonal)``."""
+        o, c = self.off, self.c
+        B = np.zeros((c, c))
+        B[self.iu] = th[o[4]:o[5]]
+        return (th[o[0]:o[1]], th[o[1]:o[2]], th[o[2]:o[3]].reshape(self.n, c), th[o[3]:o[4]],
+                B + np.triu(B, 1).T, th[o[5]:o[6]])
+
+    def poles(self, th):
+        u, v = th[:self.n], th[self.n:2 * self.n]
+        return self.sig0 * np.exp(u), self.om0 + v * self.sig0
+
+    def spectra(self, th, sl, deriv):
+        """``S (K, c, c)`` on the lines ``sl`` and, with ``deriv``, ``dS (K, P, c, c)``."""
+        n, c, o = self.n, self.c, self.off
+        u, v, psi, q, B, slope = self.split(th)
+        sig, om = self.poles(th)
+        s, dsig, dom = (t * self.norm for t in _modal(self.w[sl], self.fs, sig, om, self.p, self.aliased))
+        outer = psi[:, :, None] * psi[:, None, :]                               # (n, c, c)
+        S = np.einsum("kr,rab->kab", s, outer) + B
+        if self.no:
+            S += np.einsum("kr,r,rab->kab", self.s_out[sl], q, self.outer_out)
+        S[:, np.arange(c), np.arange(c)] += self.x[sl, None] * slope
+        if not deriv:
+            return S
+        K = s.shape[0]
+        dS = np.zeros((K, self.size, c, c))
+        dS[:, o[0]:o[1]] = (dsig * sig)[:, :, None, None] * outer[None]
+        dS[:, o[1]:o[2]] = (dom * self.sig0)[:, :, None, None] * outer[None]
+        eye = np.eye(c)
+        dpsi = eye[None, :, :, None] * psi[:, None, None, :] + psi[:, None, :, None] * eye[None, :, None, :]
+        dS[:, o[2]:o[3]] = (s[:, :, None, None, None] * dpsi[None]).reshape(K, n * c, c, c)
+        if self.no:
+            dS[:, o[3]:o[4]] = self.s_out[sl][:, :, None, None] * self.outer_out[None]
+        for j, (a, b) in enumerate(zip(*self.iu)):
+            dS[:, o[4] + j, a, b] = dS[:, o[4] + j, b, a] = 1.0
+        dS[:, o[5] + np.arange(c), np.arange(c), np.arange(c)] = self.x[sl, None]
+        return S, dS
+
+
+def bins(f: np.ndarray, poles: np.ndarray, fraction: float = None) -> np.ndarray:
+    """Edges (indices into the lines ``f`` [Hz], resolution ``df``) of bins of adjacent lines over which the
+    modal spectrum of ``poles`` [rad/s] changes little: each at most ``fraction`` (:data:`BIN_FRACTION`) of its
+    distance to the nearest pole (``sqrt((f - f_r)^2 + (sigma_r / 2 pi)^2)``), at least one line. A bin's mean
+    periodogram matrix is complex Wishart with as many degrees of freedom as lines, about the spectrum at its
+    centre to ``O(fraction^2)``: near a peak every line stays, far from the poles hundreds share one bin."""
+    fraction = BIN_FRACTION if fraction is None else fraction
+    f = np.asarray(f, dtype=float)
+    if f.size < 2 or fraction <= 0:
+        return np.arange(f.size + 1)
+    df = float(f[1] - f[0])
+    f0, hw = poles.imag / (2 * np.pi), np.abs(poles.real) / (2 * np.pi)
+    d = np.min(np.sqrt((f[:, None] - f0[None]) ** 2 + hw[None] ** 2), axis=1)
+    width = np.maximum(1, np.floor(fraction * d / df)).astype(int)
+    edges, k = [0], 0
+    while k < f.size:
+        w = int(width[k])
+        k += int(min(w, width[k:k + w].min()))
+        edges.append(min(k, f.size))
+    return np.array(edges)
+
+
+def _nll(model, th, I):
+    """Negative log-likelihood (``inf`` off the positive-definite cone)."""
+    total = 0.0
+    for k0 in range(0, I.shape[0], _CHUNK):
+        sl = slice(k0, k0 + _CHUNK)
+        S = model.spectra(th, sl, False)
+        try:
+            L = np.linalg.cholesky(S)
+        except np.linalg.LinAlgError:
+            return np.inf
+        m = model.m[sl]
+        total += 2 * np.sum(m[:, None] * np.log(np.diagonal(L, axis1=1, axis2=2)))
+        total += np.sum(m[:, None, None] * np.linalg.inv(S) * I[sl])
+    return float(total)
+
+
+def misfit(model, th, I, scales=(16, 128, 1024), nsd: float = 6.0) -> bool:
+    """Whether the fitted model misses spectral content (an undetected mode, a wrong response kind).
+
+    Where the model holds, ``q_k = Y_k^H S_k^-1 Y_k`` is Gamma(c, 1) on every line (mean ``c``, variance ``c``),
+    so its mean over ``m`` consecutive lines has the std ``sqrt(c / m)``; a run more than ``nsd`` of those above
+    ``c``, at any of the ``scales``, is content the model lacks."""
+    q = np.concatenate([np.einsum("kab,kba->k", np.linalg.inv(model.spectra(th, slice(k0, k0 + _CHUNK), False)),
+                                  I[k0:k0 + _CHUNK]) for k0 in range(0, I.shape[0], _CHUNK)])
+    c = model.c
+    for m in scales:
+        if q.size < m:
+            break
+        run = np.convolve(q, np.ones(m) / m, mode="valid")
+        if np.max(run) > c + nsd * np.sqrt(c / m):
+            return True
+    return False
+
+
+def _score(model, th, I):
+    """Gradient ``(P,)`` and Fisher information ``(P, P)`` of the negative log-likelihood."""
+    g, F = np.zeros(model.size), np.zeros((model.size, model.size))
+    for k0 in range(0, I.shape[0], _CHUNK):
+        sl = slice(k0, k0 + _CHUNK)
+        S, dS = model.spectra(th, sl, True)
+        Si = np.linalg.inv(S)
+        m = model.m[sl]
+        G = (Si - Si @ I[sl] @ Si) * m[:, None, None]
+        g += np.einsum("kab,kiba->i", G, dS)
+        A = Si[:, None] @ dS                                                    # (K, P, c, c)
+        K, P, c = A.shape[0], A.shape[1], A.shape[2]
+        A2 = (A * m[:, None, None, None]).transpose(1, 0, 2, 3).reshape(P, K * c * c)
+        At = A.transpose(1, 0, 3, 2).reshape(P, K * c * c)
+        F += A2 @ At.T
+    return g, F
+
+
+def _start(model, I, shapes):
+    """Shapes ``shapes (n, c)`` (unit, real) scaled, the outside modes' amplitudes and the background fitted to
+    ``I`` by reweighted least squares."""
+    n, c, no, o = model.n, model.c, model.no, model.off
+    th = np.zeros(model.size)
+    s = _modal(model.w, model.fs, model.sig0, model.om0, model.p, model.aliased)[0] * model.norm
+    iu = model.iu
+    m = iu[0].size
+    diag = iu[0] == iu[1]
+    A = np.zeros((s.shape[0], m, n + no + m + c))
+    A[:, :, :n] = s[:, None, :] * (shapes[:, :, None] * shapes[:, None, :])[:, iu[0], iu[1]].T[None]
+    if no:
+        A[:, :, n:n + no] = model.s_out[:, None, :] * model.outer_out[:, iu[0], iu[1]].T[None]
+    A[:, np.arange(m), n + no + np.arange(m)] = 1.0
+    A[:, np.flatnonzero(diag), n + no + m + np.arange(c)] = model.x[:, None]
+    data = I[:, iu[0], iu[1]]
+    wgt = np.ones_like(data)
+    for _ in range(3):
+        M = (A * wgt[..., None]).reshape(-1, A.shape[-1])
+        sc = np.linalg.norm(M, axis=0) + 1e-300
+        coef = np.linalg.lstsq(M / sc, (data * wgt).ravel(), rcond=None)[0] / sc
+        d = np.maximum((A @ coef)[:, diag], 1e-3 * np.mean(data[:, diag]))        # (K, c): each S_aa
+        wgt = 1.0 / np.sqrt(d[:, iu[0]] * d[:, iu[1]])          # std of I_ab ~ sqrt(S_aa S_bb)
+    amp = np.maximum(coef[:n], 1e-6 * np.max(np.abs(coef[:n])) + 1e-300)
+    th[o[2]:o[3]] = (np.sqrt(amp)[:, None] * shapes).ravel()
+    th[o[3]:o[4]] = np.maximum(coef[n:n + no], 0.0)
+    B = np.zeros((c, c))
+    B[iu] = coef[n + no:n + no + m]
+    B = B + np.triu(B, 1).T
+    slope = coef[n + no + m:]
+    floor = 0.5 * np.percentile(np.diagonal(I, axis1=1, axis2=2), 10, axis=0)  # each channel's level off the peaks
+    low = np.diag(B) - np.abs(slope) < floor
+    B[low, :], B[:, low] = 0.0, 0.0                  # a channel whose fitted level is below its floor: the floor
+    B[np.arange(c), np.arange(c)] = np.where(low, floor + np.abs(slope), np.diag(B))
+    if np.linalg.eigvalsh(B - np.diag(np.abs(slope))).min() <= 0:
+        B = np.diag(np.diag(B))                      # an indefinite fitted background: its diagonal only
+    th[o[4]:o[5]], th[o[5]:o[6]] = B[iu], slope
+    return th
+
+
+def fit_cluster(f: np.ndarray, Y: np.ndarray, fs: float, lam0: np.ndarray, shapes: np.ndarray, kind: int,
+                aliased: bool = False, max_iter: int = 60, lam_out=(), shapes_out=None):
+    """Whittle fit of the module docstring's model to the DFT lines ``Y (c, K)`` on lines ``f`` [Hz].
+
+    ``lam0 (n,)`` [rad/s] start poles, ``shapes (n, c)`` start shapes (real), ``kind`` the response's
+    derivative order ``p``; ``lam_out``, ``shapes_out``: the modes outside the lines (fixed poles and shape
+    directions, free amplitudes: their tails in the lines). Returns ``(lam (n,), sigma_std (n,), omega_std (n,),
+    converged, nll, psi (n, c))`` with Fisher standard errors [1/s, rad/s]; not converged also when the fitted
+    model misses content (:func:`misfit`)."""
+    Y = np.atleast_2d(Y)
+    return fit_matrix(f, np.real(Y.T[:, :, None] * np.conj(Y.T[:, None, :])), fs, lam0, shapes, kind, aliased,
+                      max_iter, lam_out, shapes_out)
+
+
+def fit_matrix(f: np.ndarray, I: np.ndarray, fs: float, lam0: np.ndarray, shapes: np.ndarray, kind: int,
+               aliased: bool = False, max_iter: int = 60, lam_out=(), shapes_out=None, bin_fraction=None):
+    """:func:`fit_cluster` on the real part of the periodogram matrix ``I (K, c, c)`` (``Re Y_k Y_k^H``, or
+    any estimate of ``S`` with the same expectation) on equally spaced lines ``f``; the likelihood runs on bins
+    of lines (:func:`bins`, ``bin_fraction``), the misfit test on every line."""
+    lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
+    scale2 = float(np.mean(np.diagonal(I, axis1=1, axis2=2)))
+    I = np.asarray(I, dtype=float) / scale2
+    scale, nch = np.sqrt(scale2), I.shape[1]
+    unit = lambda v: v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)   # noqa: E731
+    sh = unit(np.atleast_2d(np.asarray(shapes, dtype=float)))
+    lam_out = np.atleast_1d(np.asarray(lam_out, dtype=complex))
+    so = unit(np.asarray(shapes_out, dtype=float).reshape(lam_out.size, nch)) if lam_out.size else None
+    f = np.asarray(f, dtype=float)
+    w, span = 2 * np.pi * f, (2 * np.pi * f[0], 2 * np.pi * f[-1])
+    full = _Model(w, fs, lam0, int(kind), aliased, nch, lam_out, so, span=span)
+    e = bins(f, np.concatenate([lam0, lam_out]), bin_fraction)
+    cnt = np.diff(e)
+    wb = np.add.reduceat(w, e[:-1]) / cnt
+    Ib = np.add.reduceat(I, e[:-1], axis=0) / cnt[:, None, None]
+    model = _Model(wb, fs, lam0, int(kind), aliased, nch, lam_out, so, span=span, weight=cnt)
+    Ifull, I = I, Ib
+    th = _start(model, I, sh)
+    nll, nu, converged = _nll(model, th, I), 1e-3, False
+    if not np.isfinite(nll):
+        bad = np.full(lam0.size, np.nan)
+        return lam0, bad, bad, False, np.inf, sh
+    for _ in range(max_iter):
+        g, F = _score(model, th, I)
+        D = np.diag(F).copy()
+        while nu < 1e10:
+            step = -np.linalg.solve(F + nu * np.diag(D + 1e-300), g)
+            trial = th + step
+            if np.all(np.abs(trial[:model.n]) < np.log(20.0)):
+                nt = _nll(model, trial, I)
+                if nt <= nll:
+                    break
+            nu *= 10.0
+        if nu >= 1e10:
+            converged = True            # no decrease left at any damping: at the minimum
+            break
+        done = nll - nt < NLL_TOL or np.max(np.abs(step[:2 * model.n])) < 1e-8
+        th, nll, nu = trial, nt, max(nu / 3.0, 1e-12)
+        if done:
+            converged = True
+            break
+    converged = converged and not misfit(full, th, Ifull)
+    g, F = _score(model, th, I)
+    sig, om = model.poles(th)
+    with np.errstate(invalid="ignore"):
+        try:
+            var = np.diag(np.linalg.inv(F))
+        except np.linalg.LinAlgError:
+            var = np.full(model.size, np.nan)
+        s_std = sig * np.sqrt(np.where(var[:model.n] > 0, var[:model.n], np.nan))
+        w_std = model.sig0 * np.sqrt(np.where(var[model.n:2 * model.n] > 0, var[model.n:2 * model.n], np.nan))
+    return -sig + 1j * om, s_std, w_std, converged, nll, model.split(th)[2] * scale
+
+
+def _cluster_fits(y, fs, lam0, shapes, kinds, halfwidth, limits, workers, max_iter=60):
+    """Every cluster's fit for every response kind: ``[(members, lines f, {kind: fit_cluster result})]``."""
+    n, N = lam0.size, y.shape[1]
+    out = []
+    for lo, hi, members in clusters(lam0, halfwidth, limits):
+        keep = np.arange(int(np.ceil(lo * N / fs)), int(np.floor(hi * N / fs)) + 1)
+        keep = keep[(keep > 0) & (keep <= N // 2)]
+        m = np.array(members)
+        if keep.size < 4 * (2 + y.shape[0]) * m.size:
+            continue
+        f = keep * fs / N
+        Y = whittle.fft_lines(y, fs, keep, workers)
+        near = np.any(fs - lam0[m].imag / np.pi <= whittle.MIRROR_BANDWIDTHS * np.abs(lam0[m].real) / np.pi)
+        rest = np.setdiff1d(np.arange(n), m)
+        fits = {}
+        for kind in kinds:
+            for aliased in ((False, True) if near and kind <= 1 else (False,)):
+                res = fit_cluster(f, Y, fs, lam0[m], shapes[m], kind, aliased, max_iter, lam_out=lam0[rest],
+                                  shapes_out=shapes[rest])
+                if kind not in fits or res[4] < fits[kind][4]:
+                    fits[kind] = res
+        out.append((m, f, fits))
+    return out
+
+
+def refine(y: np.ndarray, fs: float, lam0: np.ndarray, shapes: np.ndarray, kind, halfwidth: float,
+           limits: tuple[float, float], workers: int | None = None):
+    """Joint refinement of the poles ``lam0`` [rad/s] of record ``y (c, N)`` with start shapes ``shapes (n, c)``:
+    ``(lam, sigma_std, omega_std, ok, psi, kind)``; a mode is not ok (start kept) when its cluster's fit did not
+    converge, its decay rate moved more than 5x, its frequency left the fitted lines or it has no error.
+    ``kind``: the response (0, 1, 2), or several, of which the one of least negative log-likelihood summed over
+    the clusters after :data:`QUICK_ITER` iterations is kept (returned) and fitted to convergence. Near the
+    Nyquist frequency (:data:`fsikit.oma.whittle.MIRROR_BANDWIDTHS`) a displacement or velocity cluster is also
+    fitted with the aliased model and the likelier one is kept."""
+    y = np.asarray(y, dtype=float)
+    lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
+    kinds = [int(kind)] if np.ndim(kind) == 0 else [int(k) for k in kind]
+    n = lam0.size
+    out, s_std, w_std = lam0.copy(), np.full(n, np.nan), np.full(n, np.nan)
+    ok, psi = np.zeros(n, dtype=bool), np.asarray(shapes, dtype=float).copy()
+    if not 2 <= y.shape[0] <= MAX_CHANNELS or not n:
+        return out, s_std, w_std, ok, psi, kinds[0]
+    shapes = np.asarray(shapes, dtype=float)
+    best = kinds[0]
+    if len(kinds) > 1:
+        quick = _cluster_fits(y, fs, lam0, shapes, kinds, halfwidth, limits, workers, QUICK_ITER)
+        total = {k: sum(c[2][k][4] for c in quick if all(np.isfinite(c[2][j][4]) for j in kinds)) for k in kinds}
+        best = min(kinds, key=lambda k: total[k])
+    fits = _cluster_fits(y, fs, lam0, shapes, [best], halfwidth, limits, workers)
+    for m, f, res in fits:
+        lam, ss, ws, conv, _, ps = res[best]
+        sig, sig0 = -lam.real, np.abs(lam0[m].real)
+        good = conv & (sig < 5 * sig0) & (sig > sig0 / 5) & np.isfinite(ss) & np.isfinite(ws)
+        good &= (lam.imag >= 2 * np.pi * f[0]) & (lam.imag <= 2 * np.pi * f[-1])
+        out[m[good]], s_std[m[good]], w_std[m[good]], ok[m] = lam[good], ss[good], ws[good], good
+        psi[m] = ps
+    return out, s_std, w_std, ok, psi, best
