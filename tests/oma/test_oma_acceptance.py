@@ -151,8 +151,8 @@ _NOISY_XFAIL = {
     ("fs12", "shuffled", "displacement"): "the 4.5 % mode at 3.7 Hz and the 2 % one at 5.4 Hz are not found "
     "(peak/noise 0.32-1.65)",
     ("f5_12", "increasing", "displacement"): "the 3 % and 4.5 % modes are not found (peak/noise 0.06-0.72)",
-    ("f5_12", "shuffled", "displacement"): "all found, but the 4.5 % and 2 % modes at 8.2 / 12 Hz lie at the "
-    "noise floor (peak/noise 0.56-0.72, Fisher std 3.8-5.3 x the limit)",
+    ("f5_12", "shuffled", "displacement"): "all found, |f error| <= 0.32 %, RMS 3.41: the 4.5 % and 2 % modes at "
+    "8.2 / 12 Hz lie at the noise floor (peak/noise 0.56-0.72, Fisher std 3.8-5.3 x the limit)",
 }
 _NOISY = [(r, o, k) for r in READINGS for o in ORDERS for k in ("acceleration", "displacement")]
 

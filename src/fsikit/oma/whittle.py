@@ -457,7 +457,9 @@ def significance(f: np.ndarray, P: np.ndarray, lam: np.ndarray, fs: float, halfw
     the other poles' peaks) the statistic is asymptotically chi-square (Wilks) with the degrees of freedom of its
     residue, 1-2, or, the pole's place being chosen as the best one, up to 3-4
     (:func:`fsikit.oma.identify.significant`). ``inf``: window too short to test, a fit failed, or
-    a neighbour fitted without pole ``r`` moved within one decay rate of it (took its peak: the same mode).
+    a neighbour fitted without pole ``r`` moved within one decay rate of it (took its peak: the same mode). Near
+    the Nyquist frequency both likelihoods are the better of the sampled and the continuous-time model (as in the
+    fit; a pole alone in its window there is tested against the background alone).
     """
     lam = np.atleast_1d(np.asarray(lam, dtype=complex))
     n = lam.size
@@ -472,26 +474,31 @@ def significance(f: np.ndarray, P: np.ndarray, lam: np.ndarray, fs: float, halfw
         inside = np.union1d(np.flatnonzero((lam.imag >= 2 * np.pi * fk[0] - near)
                                            & (lam.imag <= 2 * np.pi * fk[-1] + near)), [r])
         nearest = fs - lam[r].imag / np.pi <= MIRROR_BANDWIDTHS * abs(lam[r].real) / np.pi
-        if nearest and inside.size == 1:
-            continue                    # the mirror-image background needs a pole: not tested
-        nll, init = [], None
-        for sub in (inside[inside != r], inside):       # without, then with pole r started from the fit without
-            d: dict = {}
-            fi = lam[sub].imag / (2 * np.pi)            # the other poles with their peak in the window are fitted
-            free = (sub != r) & ~hold[r, sub] & (fi >= fk[0]) & (fi <= fk[-1])
-            moved = fit_window(fk, P[r:r + 1, sl], fs, lam[sub], background, free=free, diag=d,
-                               model="image" if nearest else "sampled", init=init,
-                               real=real_residues(lam[sub], 1.0 / (fk[1] - fk[0])), kind=kind)[0][0]
-            if init is None and np.any(np.abs(moved - lam[r]) < np.maximum(-moved.real, -lam[r].real)):
-                nll = [np.nan]          # a neighbour moved onto pole r (the same mode): no model without it
-                break
-            nll.append(float(d["nll"][0]))
-            k = int(np.searchsorted(sub, r))            # pole r's column in the model with it: zero residue
-            th = d["theta"]
-            init = np.insert(th[:, :4 * sub.size].reshape(1, 4, sub.size), k, 0.0, axis=2).reshape(1, -1)
-            init = np.concatenate([init, th[:, 4 * sub.size:]], axis=1)
+        pairs = [_without_with(fk, P[r:r + 1, sl], fs, lam, r, inside, hold[r], background, model, kind)
+                 for model in (("sampled", "continuous") if nearest else ("sampled",))]
+        nll = [min(p[j] for p in pairs) for j in (0, 1)] if all(len(p) == 2 for p in pairs) else [np.nan]
         out[r] = 2.0 * (nll[0] - nll[1]) if len(nll) == 2 and np.all(np.isfinite(nll)) else np.inf
     return out
+
+
+def _without_with(fk, P, fs, lam, r, inside, hold_r, background, model, kind):
+    """Negative log-likelihoods of the window's model without and with pole ``r`` (``[nan]``: a neighbour fitted
+    without it moved onto it)."""
+    nll, init = [], None
+    for sub in (inside[inside != r], inside):       # without, then with pole r started from the fit without
+        d: dict = {}
+        fi = lam[sub].imag / (2 * np.pi)            # the other poles with their peak in the window are fitted
+        free = (sub != r) & ~hold_r[sub] & (fi >= fk[0]) & (fi <= fk[-1])
+        moved = fit_window(fk, P, fs, lam[sub], background, free=free, diag=d, model=model, init=init,
+                           real=real_residues(lam[sub], 1.0 / (fk[1] - fk[0])), kind=kind)[0][0]
+        if init is None and np.any(np.abs(moved - lam[r]) < np.maximum(-moved.real, -lam[r].real)):
+            return [np.nan]             # a neighbour moved onto pole r (the same mode): no model without it
+        nll.append(float(d["nll"][0]))
+        k = int(np.searchsorted(sub, r))            # pole r's column in the model with it: zero residue
+        th = d["theta"]
+        init = np.insert(th[:, :4 * sub.size].reshape(1, 4, sub.size), k, 0.0, axis=2).reshape(1, -1)
+        init = np.concatenate([init, th[:, 4 * sub.size:]], axis=1)
+    return nll
 
 
 def _misfit_cut(fk, ratio, f0, m: int = 16, nsd: float = 6.0):
