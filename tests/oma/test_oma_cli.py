@@ -99,3 +99,18 @@ def test_ssi_more_block_rows_than_the_record_allows(tmp_path, capsys, rows):
     assert code == 2 and cap.out == ""
     err = cap.err.strip().splitlines()
     assert len(err) == 1 and "--block-rows" in err[0] and "samples" in err[0], err
+
+
+def test_identify_without_modes_warns(tmp_path, capsys):
+    """A record with no resonance in the band (white noise) under given settings: exit 0, no mode, and one
+    warning line on stderr (also in the JSON ``warnings``) naming the settings and what to try."""
+    y = np.random.default_rng(1).standard_normal((3, 40960))
+    p = tmp_path / "rec.npz"
+    np.savez(p, y=y, fs=8192.0)
+    code = main(["oma", "identify", str(p), "--band", "1200", "2100", "--lags", "2048", "--window", "exp:0.01",
+                 "--max-order", "16", "--blocks", "0", "--json"])
+    cap = capsys.readouterr()
+    d = json.loads(cap.out)
+    assert code == 0 and d["modes"] == [] and len(d["warnings"]) == 1
+    assert "no mode found in 1200-2100 Hz with 2048 lags" in d["warnings"][0] and "--lags auto" in d["warnings"][0]
+    assert cap.err.count("fsikit: warning:") == 1

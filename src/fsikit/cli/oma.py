@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from fsikit.cli.common import Context, LazyModule, add_case_args, add_output_args, area, examples_epilog, load
@@ -186,6 +187,16 @@ def _truth(path: Path | None) -> list:
     return truth.get("all_modes", truth.get("modes", [])) if isinstance(truth, dict) else []
 
 
+def _no_mode_warning(st, fs: float, auto_lags: bool) -> str:
+    """Why an identification can come back empty, and what to try."""
+    where = (f"no mode found in {st.band[0]:g}-{st.band[1]:g} Hz with {st.lags} lags ({st.lags / fs:.3g} s), "
+             f"window {st.window}, orders up to {st.max_order}")
+    if auto_lags:
+        return where + ": no pole stabilised; widen --band or raise --max-order"
+    return (where + ": lags far longer than a mode's decay time 4/sigma leave only noise in its half spectrum, "
+            "and much shorter ones smear it; try --lags auto --window auto --max-order auto")
+
+
 def _identify(args: argparse.Namespace, ctx: Context) -> dict:
     from fsikit.oma import figures as rf
     from fsikit.oma.identify import check_options, identify
@@ -236,7 +247,11 @@ def _identify(args: argparse.Namespace, ctx: Context) -> dict:
     ctx.log("settings: " + ", ".join(f"{k} {v}" for k, v in st.as_dict().items() if k != "automatic"))
     for k, rule in st.chosen.items():
         ctx.log(f"  {k} (automatic): {rule}")
+    warnings = [] if modes else [_no_mode_warning(st, rec.fs, "lags" in st.chosen)]
+    for w in warnings:
+        sys.stderr.write(f"fsikit: warning: {w}\n")
     return {"modes": modes, "points": points, "largest_peak_mode": target, "settings": st.as_dict(),
+            "warnings": warnings,
             "record": str(args.record), "fs": rec.fs, "lags": st.lags, "window": str(st.window),
             "window_decay_rate": st.beta, "band": list(st.band), "max_order": st.max_order,
             "estimator": opts.estimator if opts.refine or opts.estimator == "ssi" else "polymax",
