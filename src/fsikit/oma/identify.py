@@ -368,14 +368,6 @@ def _shares_peak(lam: np.ndarray) -> np.ndarray:
     return (d & ~np.eye(lam.size, dtype=bool)).any(axis=1)
 
 
-def _near_nyquist(lam: np.ndarray, fs: float) -> np.ndarray:
-    """Poles within :data:`fsikit.oma.whittle.MIRROR_BANDWIDTHS` half-power bandwidths of their mirror image: there
-    the half spectra the detector fits are shaped by the anti-alias cut or the folded band (an anti-alias filtered
-    record of the 60 %-noise frame put a 0.2 % pole at 0.98 x Nyquist), and only the likelihood, which models both
-    (:func:`fsikit.oma.whittle.significance`), can vouch for a mode."""
-    return fs - lam.imag / np.pi <= whittle.MIRROR_BANDWIDTHS * np.abs(lam.real) / np.pi
-
-
 def significant(lam: np.ndarray, lr: np.ndarray, band: tuple[float, float], duration: float):
     """``(keep, lr / quantile)``: keep is True for the poles ``lam`` [rad/s] whose likelihood-ratio statistic
     ``lr`` (:func:`fsikit.oma.whittle.significance`) exceeds the chi-square quantile of their 3 (real residue)
@@ -786,10 +778,14 @@ def identify(y: np.ndarray, fs: float, opts: Options = Options(), progress=lambd
     st, sp, stab, sel = _settings(y, fs, opts, refs)
     w = _Work(y, fs, opts, st, sp, stab, sel, "ssi" if opts.estimator == "ssi" else "polymax")
     est = _ESTIMATE[opts.estimator](w, progress)
-    while est.lr is not None and sel:   # a detector pole sharing a peak that the likelihood does not need is no
-        lam_t = np.where(est.ok, est.lam, _lam_detector(w))    # mode: drop the broadest such pole, refit, test again
+    # A detector pole that the likelihood does not need is no mode when it shares a peak with another pole, or sits
+    # near Nyquist, where the half spectra the detector fits are shaped by the anti-alias cut or the folded band
+    # (an anti-alias filtered 60 %-noise frame put a 0.2 % pole at 0.98 x Nyquist) and only the likelihood, which
+    # models both, can vouch for a mode: drop the broadest such pole, refit, test again.
+    while est.lr is not None and sel:
+        lam_t = np.where(est.ok, est.lam, _lam_detector(w))
         keep = significant(lam_t, est.lr, st.band, y.shape[1] / fs)[0] | ~(_shares_peak(_lam_detector(w))
-                                                                            | _near_nyquist(lam_t, fs))
+                                                                            | whittle.near_nyquist(lam_t, fs))
         if keep.all():
             break
         sel = [p for i, p in enumerate(sel) if i != int(np.argmax(np.where(keep, -np.inf, -lam_t.real)))]

@@ -325,23 +325,32 @@ def fit_matrix(f: np.ndarray, I: np.ndarray, fs: float, lam0: np.ndarray, shapes
     return -sig + 1j * om, s_std, w_std, converged, nll, model.split(th)[2] * scale
 
 
-def _cluster_fits(y, fs, lam0, shapes, kinds, halfwidth, limits, workers, max_iter=60):
-    """Every cluster's fit for every response kind: ``[(members, lines f, {kind: fit_cluster result})]``."""
-    n, N = lam0.size, y.shape[1]
-    out = []
+def _cluster_lines(y, fs, lam0, halfwidth, limits, workers):
+    """Every cluster with enough lines: ``[(members, lines f [Hz], DFT lines Y (c, K))]``, all channels' lines
+    transformed at once (one FFT per channel for every cluster and every pass)."""
+    N = y.shape[1]
+    sets = []
     for lo, hi, members in clusters(lam0, halfwidth, limits):
         keep = np.arange(int(np.ceil(lo * N / fs)), int(np.floor(hi * N / fs)) + 1)
         keep = keep[(keep > 0) & (keep <= N // 2)]
-        m = np.array(members)
-        if keep.size < 4 * (2 + y.shape[0]) * m.size:
-            continue
-        f = keep * fs / N
-        Y = whittle.fft_lines(y, fs, keep, workers)
-        near = np.any(fs - lam0[m].imag / np.pi <= whittle.MIRROR_BANDWIDTHS * np.abs(lam0[m].real) / np.pi)
-        rest = np.setdiff1d(np.arange(n), m)
+        if keep.size >= 4 * (2 + y.shape[0]) * len(members):
+            sets.append((np.array(members), keep))
+    if not sets:
+        return []
+    every = np.unique(np.concatenate([k for _, k in sets]))
+    Y = whittle.fft_lines(y, fs, every, workers)
+    return [(m, keep * fs / N, Y[:, np.searchsorted(every, keep)]) for m, keep in sets]
+
+
+def _cluster_fits(lines, fs, lam0, shapes, kinds, max_iter=60):
+    """Every cluster's fit (``lines``: :func:`_cluster_lines`) for every response kind:
+    ``[(members, lines f, {kind: fit_cluster result})]``."""
+    out = []
+    for m, f, Y in lines:
+        rest = np.setdiff1d(np.arange(lam0.size), m)
         fits = {}
         for kind in kinds:
-            for aliased in ((False, True) if near and kind <= 1 else (False,)):
+            for aliased in ((False, True) if whittle.near_nyquist(lam0[m], fs).any() and kind <= 1 else (False,)):
                 res = fit_cluster(f, Y, fs, lam0[m], shapes[m], kind, aliased, max_iter, lam_out=lam0[rest],
                                   shapes_out=shapes[rest])
                 if kind not in fits or res[4] < fits[kind][4]:
@@ -357,7 +366,7 @@ def refine(y: np.ndarray, fs: float, lam0: np.ndarray, shapes: np.ndarray, kind,
     converge, its decay rate moved more than 5x, its frequency left the fitted lines or it has no error.
     ``kind``: the response (0, 1, 2), or several, of which the one of least negative log-likelihood summed over
     the clusters after :data:`QUICK_ITER` iterations is kept (returned) and fitted to convergence. Near the
-    Nyquist frequency (:data:`fsikit.oma.whittle.MIRROR_BANDWIDTHS`) a displacement or velocity cluster is also
+    Nyquist frequency (:func:`fsikit.oma.whittle.near_nyquist`) a displacement or velocity cluster is also
     fitted with the aliased model and the likelier one is kept."""
     y = np.asarray(y, dtype=float)
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
@@ -368,12 +377,13 @@ def refine(y: np.ndarray, fs: float, lam0: np.ndarray, shapes: np.ndarray, kind,
     if not 2 <= y.shape[0] <= MAX_CHANNELS or not n:
         return out, s_std, w_std, ok, psi, kinds[0]
     shapes = np.asarray(shapes, dtype=float)
+    lines = _cluster_lines(y, fs, lam0, halfwidth, limits, workers)
     best = kinds[0]
     if len(kinds) > 1:
-        quick = _cluster_fits(y, fs, lam0, shapes, kinds, halfwidth, limits, workers, QUICK_ITER)
+        quick = _cluster_fits(lines, fs, lam0, shapes, kinds, QUICK_ITER)
         total = {k: sum(c[2][k][4] for c in quick if all(np.isfinite(c[2][j][4]) for j in kinds)) for k in kinds}
         best = min(kinds, key=lambda k: total[k])
-    fits = _cluster_fits(y, fs, lam0, shapes, [best], halfwidth, limits, workers)
+    fits = _cluster_fits(lines, fs, lam0, shapes, [best])
     for m, f, res in fits:
         lam, ss, ws, conv, _, ps = res[best]
         sig, sig0 = -lam.real, np.abs(lam0[m].real)

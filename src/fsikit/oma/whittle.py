@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.fft as sfft
 
-__all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "real_residues", "window_lines",
+__all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "real_residues", "window_lines", "near_nyquist",
            "whittle_poles"]
 
 
@@ -48,6 +48,13 @@ __all__ = ["periodogram", "fft_lines", "modal_spectrum", "fit_window", "real_res
 # The sampled model on an anti-alias filtered record: -1.3 % in f at 2.5 bandwidths, -10.5 % in damping at 12,
 # -5 % at 25 (tests/oma/test_oma_whittle.py::test_mode_near_nyquist_unbiased).
 MIRROR_BANDWIDTHS = 40.0
+
+
+def near_nyquist(lam: np.ndarray, fs: float) -> np.ndarray:
+    """Poles ``lam`` [rad/s] within :data:`MIRROR_BANDWIDTHS` half-power bandwidths ``sigma / pi`` of their mirror
+    image ``fs - f`` (sampling frequency ``fs`` [Hz]): where the sampled and the anti-alias filtered record differ."""
+    lam = np.asarray(lam, dtype=complex)
+    return fs - lam.imag / np.pi <= MIRROR_BANDWIDTHS * np.abs(lam.real) / np.pi
 
 
 def periodogram(y: np.ndarray, fs: float, workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -427,9 +434,8 @@ def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r, kind=None):
     seen = (fi >= fk[0]) & (fi <= fk[-1])          # a neighbour's pole is fitted only with its peak inside
     free = (inside == r0) | (joint & ~hold_r[inside] & seen)
     real = real_residues(lam0[inside], 1.0 / (fk[1] - fk[0]))
-    near_nyquist = fs - lam0[r0].imag / np.pi <= MIRROR_BANDWIDTHS * abs(lam0[r0].real) / np.pi
     best = None
-    for model in (("sampled", "continuous") if near_nyquist else ("sampled",)):
+    for model in (("sampled", "continuous") if near_nyquist(lam0[r0], fs) else ("sampled",)):
         diag: dict = {}
         fit = fit_window(fk, P, fs, lam0[inside], background, free=free, diag=diag, model=model, real=real,
                          kind=kind)
@@ -473,9 +479,8 @@ def significance(f: np.ndarray, P: np.ndarray, lam: np.ndarray, fs: float, halfw
         near = np.abs(lam.real) * 6
         inside = np.union1d(np.flatnonzero((lam.imag >= 2 * np.pi * fk[0] - near)
                                            & (lam.imag <= 2 * np.pi * fk[-1] + near)), [r])
-        nearest = fs - lam[r].imag / np.pi <= MIRROR_BANDWIDTHS * abs(lam[r].real) / np.pi
         pairs = [_without_with(fk, P[r:r + 1, sl], fs, lam, r, inside, hold[r], background, model, kind)
-                 for model in (("sampled", "continuous") if nearest else ("sampled",))]
+                 for model in (("sampled", "continuous") if near_nyquist(lam[r], fs) else ("sampled",))]
         nll = [min(p[j] for p in pairs) for j in (0, 1)] if all(len(p) == 2 for p in pairs) else [np.nan]
         out[r] = 2.0 * (nll[0] - nll[1]) if len(nll) == 2 and np.all(np.isfinite(nll)) else np.inf
     return out
