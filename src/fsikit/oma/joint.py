@@ -33,73 +33,16 @@ from __future__ import annotations
 import numpy as np
 
 from fsikit.oma import fitting, whittle
+from fsikit.oma.jointmodel import ALIASES, SpectralModel, modal
 
 __all__ = ["MAX_CHANNELS", "ALIASES", "BIN_FRACTION", "bins", "clusters", "fit_cluster", "fit_matrix", "refine",
            "misfit"]
 
 MAX_CHANNELS = 12
-ALIASES = 4
 BIN_FRACTION = 0.05
 NLL_TOL = 1e-3          # converged when a step lowers -log L by less (the poles then move < 0.05 of their std)
 QUICK_ITER = 6          # iterations of each response's fit when the likeliest response is chosen
 _CHUNK = 4096
-
-
-def _aliases(w, fs, sig, om, p, aliased):
-    """For each alias ``m`` (``-ALIASES..ALIASES`` when ``aliased``, else 0): ``(wm, a, D, wm^{2p} / D)`` with
-    ``wm = omega + 2 pi m fs`` (K, 1), ``a = sigma^2 + omega_r^2 - wm^2`` and ``D = a^2 + 4 sigma^2 wm^2`` (K, n)."""
-    for m in (range(-ALIASES, ALIASES + 1) if aliased else (0,)):
-        wm = (w + m * 2 * np.pi * fs)[:, None]
-        a = sig ** 2 + om ** 2 - wm ** 2
-        D = a ** 2 + 4 * sig ** 2 * wm ** 2
-        yield wm, a, D, wm ** (2 * p) / D
-
-
-def _modal(w, fs, sig, om, p, aliased):
-    """``s (K, n)`` of the module docstring (unnormalised) and its derivatives in sigma and omega [rad/s]."""
-    s = np.zeros((w.size, sig.size))
-    dsig, dom = np.zeros_like(s), np.zeros_like(s)
-    for wm, a, D, t in _aliases(w, fs, sig, om, p, aliased):
-        s += t
-        dsig -= t * (4 * a * sig + 8 * sig * wm ** 2) / D
-        dom -= t * 4 * a * om / D
-    return s, dsig, dom
-
-
-def _dispersive(w, fs, sig, om, p, aliased):
-    """``t (K, n) = omega^{2p} a / |D|^2`` (``a = sigma^2 + omega_r^2 - omega^2``, ``D`` of :func:`_modal`) and its
-    derivatives in sigma and omega: the odd part a free residue phase adds to a mode's spectrum (a record's
-    aliased or held response, ``|h + c|^2 = |h|^2 + 2 Re h c^*`` with ``c`` smooth: an exact zero-order-hold
-    discretisation, an anti-alias filter)."""
-    t = np.zeros((w.size, sig.size))
-    dsig, dom = np.zeros_like(t), np.zeros_like(t)
-    for wm, a, D, u in _aliases(w, fs, sig, om, p, aliased):
-        t += u * a
-        dsig += u * (2 * sig - a * (4 * a * sig + 8 * sig * wm ** 2) / D)
-        dom += u * (2 * om - a * 4 * a * om / D)
-    return t, dsig, dom
-
-
-def _cross(w, fs, sig, om, p, aliased, pairs):
-    """``x (K, m) = Re h_r h_s^*`` of the modes' pairs ``pairs (m, 2)`` (unnormalised, as :func:`_modal`) and its
-    derivatives in ``sigma_r, omega_r, sigma_s, omega_s``: the cross spectrum of two modes under correlated loads."""
-    r, q = pairs[:, 0], pairs[:, 1]
-    x = np.zeros((w.size, r.size))
-    d = [np.zeros_like(x) for _ in range(4)]
-    for m in (range(-ALIASES, ALIASES + 1) if aliased else (0,)):
-        wm = (w + m * 2 * np.pi * fs)[:, None]
-        a = sig ** 2 + om ** 2 - wm ** 2
-        b = 2 * sig * wm
-        D = a ** 2 + b ** 2
-        ar, br, Dr, aq, bq, Dq = a[:, r], b[:, r], D[:, r], a[:, q], b[:, q], D[:, q]
-        wp = wm ** (2 * p) / (Dr * Dq)
-        N = ar * aq + br * bq
-        x += wp * N
-        for k, (i, aa, DD, ao, bo) in enumerate(((r, ar, Dr, aq, bq), (q, aq, Dq, ar, br))):
-            dD_sig = 4 * aa * sig[i] + 8 * sig[i] * wm ** 2
-            d[2 * k] += wp * (2 * sig[i] * ao + 2 * wm * bo - N * dD_sig / DD)
-            d[2 * k + 1] += wp * (2 * om[i] * ao - N * 4 * aa * om[i] / DD)
-    return x, d
 
 
 def clusters(lam: np.ndarray, halfwidth: float, limits: tuple[float, float]) -> list[tuple[float, float, list]]:
@@ -114,125 +57,6 @@ def clusters(lam: np.ndarray, halfwidth: float, limits: tuple[float, float]) -> 
         else:
             out.append((float(lo[r]), float(hi[r]), [int(r)]))
     return out
-
-
-class _Model:
-    """The spectral matrix of the module docstring on lines ``w`` [rad/s] for parameters ``theta``:
-    ``u, v`` (the poles ``lam0`` moved: ``sigma = sigma_0 e^u``, ``omega = omega_0 + v sigma_0``), the shapes
-    ``psi (n, c)``, the amplitudes ``q`` of the modes outside the lines (poles ``lam_out``, unit shapes
-    ``dir_out`` fixed: their tails), the background ``B`` (upper triangle), the slopes ``b`` and, with ``cross``,
-    every pair's load correlation ``rho_rs``: the term ``rho_rs Re(h_r h_s^*) (psi_r psi_s^T + psi_s psi_r^T)``
-    of two modes driven by correlated modal loads (forces at the channels: ``Phi^T f``), of the order of the
-    modes' own terms where two modes share a peak (:mod:`fsikit.oma.pairfit`)."""
-
-    def __init__(self, w, fs, lam0, p, aliased, nch, lam_out=(), dir_out=None, full=True, span=None, weight=None,
-                 cross=False):
-        self.w, self.fs, self.p, self.aliased, self.c = w, fs, p, aliased, nch
-        self.m = np.ones(w.size) if weight is None else np.asarray(weight, dtype=float)   # lines in each bin
-        self.sig0, self.om0, self.n = np.abs(lam0.real), lam0.imag, lam0.size
-        peak = _modal(self.om0, fs, self.sig0, self.om0, p, aliased)[0]
-        self.norm = 1.0 / np.diag(peak)                         # s_r0: each start pole's peak
-        lo, hi = (w[0], w[-1]) if span is None else span
-        self.x = (w - 0.5 * (lo + hi)) / max(0.5 * (hi - lo), 1e-300)
-        self.iu = np.triu_indices(nch) if full else (np.arange(nch), np.arange(nch))
-        lam_out = np.asarray(lam_out, dtype=complex)
-        self.no = lam_out.size
-        if self.no:
-            sg, om = np.abs(lam_out.real), lam_out.imag
-            self.s_out = _modal(w, fs, sg, om, p, aliased)[0] / np.diag(_modal(om, fs, sg, om, p, aliased)[0])
-            self.outer_out = dir_out[:, :, None] * dir_out[:, None, :]
-            self.dir_out = dir_out
-        n, no = self.n, self.no
-        every = np.array(np.triu_indices(n + no, 1)).T.reshape(-1, 2)      # fitted and outside modes, every pair
-        self.pairs = every if cross else np.zeros((0, 2), dtype=int)
-        if cross:
-            self.sig_out, self.om_out = np.abs(lam_out.real), lam_out.imag
-            nout = 1.0 / np.diag(_modal(self.om_out, fs, self.sig_out, self.om_out, p, aliased)[0]) if no else []
-            na = np.concatenate([self.norm, nout])
-            self.xnorm = np.sqrt(na[self.pairs[:, 0]] * na[self.pairs[:, 1]])
-            self.knorm = self.norm / (2 * self.sig0 * self.om0)
-        self.off = np.cumsum([0, n, n, n * nch, no, self.iu[0].size, nch, len(self.pairs), n if cross else 0])
-        self.size = int(self.off[-1])
-
-    def split(self, th):
-        """``(u, v, psi (n, c), q (n_out,), B (c, c) constant background, slope (c,) of its diagonal)``."""
-        o, c = self.off, self.c
-        B = np.zeros((c, c))
-        B[self.iu] = th[o[4]:o[5]]
-        return (th[o[0]:o[1]], th[o[1]:o[2]], th[o[2]:o[3]].reshape(self.n, c), th[o[3]:o[4]],
-                B + np.triu(B, 1).T, th[o[5]:o[6]])
-
-    def poles(self, th):
-        u, v = th[:self.n], th[self.n:2 * self.n]
-        return self.sig0 * np.exp(u), self.om0 + v * self.sig0
-
-    def spectra(self, th, sl, deriv):
-        """``S (K, c, c)`` on the lines ``sl`` and, with ``deriv``, ``dS (K, P, c, c)``."""
-        n, c, o = self.n, self.c, self.off
-        u, v, psi, q, B, slope = self.split(th)
-        sig, om = self.poles(th)
-        s, dsig, dom = (t * self.norm for t in _modal(self.w[sl], self.fs, sig, om, self.p, self.aliased))
-        outer = psi[:, :, None] * psi[:, None, :]                               # (n, c, c)
-        S = np.einsum("kr,rab->kab", s, outer) + B
-        if self.no:
-            S += np.einsum("kr,r,rab->kab", self.s_out[sl], q, self.outer_out)
-        S[:, np.arange(c), np.arange(c)] += self.x[sl, None] * slope
-        cross = o[8] > o[7]
-        if cross:
-            S += _cross_terms(self, th, sl, sig, om, psi, outer, None)
-        if not deriv:
-            return S
-        K = s.shape[0]
-        dS = np.zeros((K, self.size, c, c))
-        dS[:, o[0]:o[1]] = (dsig * sig)[:, :, None, None] * outer[None]
-        dS[:, o[1]:o[2]] = (dom * self.sig0)[:, :, None, None] * outer[None]
-        eye = np.eye(c)
-        dpsi = eye[None, :, :, None] * psi[:, None, None, :] + psi[:, None, :, None] * eye[None, :, None, :]
-        dS[:, o[2]:o[3]] = (s[:, :, None, None, None] * dpsi[None]).reshape(K, n * c, c, c)
-        if self.no:
-            dS[:, o[3]:o[4]] = self.s_out[sl][:, :, None, None] * self.outer_out[None]
-        for j, (a, b) in enumerate(zip(*self.iu)):
-            dS[:, o[4] + j, a, b] = dS[:, o[4] + j, b, a] = 1.0
-        dS[:, o[5] + np.arange(c), np.arange(c), np.arange(c)] = self.x[sl, None]
-        if cross:
-            _cross_terms(self, th, sl, sig, om, psi, outer, dS)
-        return S, dS
-
-
-def _cross_terms(self, th, sl, sig, om, psi, outer, dS):
-    """The terms of ``cross`` (:class:`_Model`) on the lines ``sl``: every pair's correlated-load term (the fitted
-    modes between themselves and with the modes outside the lines, of fixed poles and directions) and every fitted
-    mode's odd (residue phase) term; with ``dS`` their derivatives are added to it in place."""
-    n, c, o = self.n, self.c, self.off
-    rho, kap = th[o[6]:o[7]], th[o[7]:o[8]]
-    sa = np.concatenate([sig, self.sig_out]) if self.no else sig
-    oa = np.concatenate([om, self.om_out]) if self.no else om
-    pa = np.concatenate([psi, self.dir_out]) if self.no else psi
-    x, dx = _cross(self.w[sl], self.fs, sa, oa, self.p, self.aliased, self.pairs)
-    x, dx = x * self.xnorm, [d * self.xnorm for d in dx]
-    P = pa[self.pairs[:, 0], :, None] * pa[self.pairs[:, 1], None, :]
-    P = P + P.transpose(0, 2, 1)                                                # (m, c, c)
-    t, tsig, tom = (a * self.knorm for a in _dispersive(self.w[sl], self.fs, sig, om, self.p, self.aliased))
-    if dS is None:
-        return np.einsum("km,mab->kab", x * rho, P) + np.einsum("kr,rab->kab", t * kap, outer)
-    K, eye = t.shape[0], np.eye(c)
-    dpsi = eye[None, :, :, None] * psi[:, None, None, :] + psi[:, None, :, None] * eye[None, :, None, :]
-    dS[:, o[7]:o[8]] = t[:, :, None, None] * outer[None]
-    dS[:, o[0]:o[1]] += (kap * tsig * sig)[:, :, None, None] * outer[None]
-    dS[:, o[1]:o[2]] += (kap * tom * self.sig0)[:, :, None, None] * outer[None]
-    dS[:, o[2]:o[3]] += ((t * kap)[:, :, None, None, None] * dpsi[None]).reshape(K, n * c, c, c)
-    for j, (r, q) in enumerate(self.pairs):
-        dS[:, o[6] + j] = x[:, j, None, None] * P[j]
-        for i, ds_, do_, other in ((r, dx[0], dx[1], pa[q]), (q, dx[2], dx[3], pa[r])):
-            if i >= n:
-                continue                                    # a mode outside the lines: pole and direction fixed
-            dS[:, o[0] + i] += (rho[j] * ds_[:, j] * sig[i])[:, None, None] * P[j]
-            dS[:, o[1] + i] += (rho[j] * do_[:, j] * self.sig0[i])[:, None, None] * P[j]
-            E = eye[:, :, None] * other[None, None, :]                         # (a, c, c): e_a other^T
-            dS[:, o[2] + i * c:o[2] + (i + 1) * c] += (rho[j] * x[:, j])[:, None, None, None] * (
-                E + E.transpose(0, 2, 1))[None]
-    return None
-
 
 
 def bins(f: np.ndarray, poles: np.ndarray, fraction: float | None = None) -> np.ndarray:
@@ -257,9 +81,31 @@ def bins(f: np.ndarray, poles: np.ndarray, fraction: float | None = None) -> np.
     return np.array(edges)
 
 
+def _factors(S):
+    """``(L, L^-1, S^-1)`` of the symmetric positive-definite ``S (K, c, c)``, ``S = L L^T``: the triangular inverse
+    by forward substitution, row by row over every line at once (at 10 channels a third of the batched LU inverse's
+    time); LinAlgError off the positive-definite cone."""
+    L = np.linalg.cholesky(S)
+    Li = _triangular_inverse(L)
+    return L, Li, Li.transpose(0, 2, 1) @ Li
+
+
+def _triangular_inverse(L):
+    """``L^-1`` of the lower-triangular ``L (K, c, c)`` (:func:`_factors`)."""
+    d = 1.0 / np.diagonal(L, axis1=1, axis2=2)
+    Li = np.zeros_like(L)
+    for i in range(L.shape[-1]):                  # channels, not lines: row i of L^-1 from the rows above
+        Li[:, i, :i] = -np.einsum("kj,kjm->km", L[:, i, :i], Li[:, :i, :i]) * d[:, i, None]
+        Li[:, i, i] = d[:, i]
+    return Li
+
+
 def _nll(model, th, I):
-    """Negative log-likelihood (``inf`` off the positive-definite cone)."""
-    total = 0.0
+    """Negative log-likelihood (``inf`` off the positive-definite cone). Each chunk's Cholesky factor and ``S^-1``
+    are kept for the score of the same parameters (:func:`_inverses`: a kept step's score follows its likelihood;
+    ``S^-1`` the LU inverse, as the fits' paths have been: a fit on the edge of converging takes another path with
+    the rounding of another inverse)."""
+    total, inverses = 0.0, []
     for k0 in range(0, I.shape[0], _CHUNK):
         sl = slice(k0, k0 + _CHUNK)
         S = model.spectra(th, sl, False)
@@ -269,8 +115,22 @@ def _nll(model, th, I):
             return np.inf
         m = model.m[sl]
         total += 2 * np.sum(m[:, None] * np.log(np.diagonal(L, axis1=1, axis2=2)))
-        total += np.sum(m[:, None, None] * np.linalg.inv(S) * I[sl])
+        inverses.append((L, np.linalg.inv(S)))
+        total += np.sum(m[:, None, None] * inverses[-1][1] * I[sl])
+    model.memo = {**dict(list(model.memo.items())[-1:]), (th.tobytes(), id(I)): inverses}
     return float(total)
+
+
+def _inverses(model, th, I):
+    """``(L, S^-1)`` on every chunk of the lines: those :func:`_nll` kept for ``th``, else computed."""
+    kept = model.memo.get((th.tobytes(), id(I)))
+    if kept is not None:
+        return kept
+    out = []
+    for k0 in range(0, I.shape[0], _CHUNK):
+        S = model.spectra(th, slice(k0, k0 + _CHUNK), False)
+        out.append((np.linalg.cholesky(S), np.linalg.inv(S)))
+    return out
 
 
 def misfit(model, th, I, scales=(16, 128, 1024), nsd: float = 6.0) -> bool:
@@ -279,9 +139,17 @@ def misfit(model, th, I, scales=(16, 128, 1024), nsd: float = 6.0) -> bool:
     Where the model holds, ``q_k = Y_k^H S_k^-1 Y_k`` is Gamma(c, 1) on every line (mean ``c``, variance ``c``),
     so its mean over ``m`` consecutive lines has the std ``sqrt(c / m)``; a run more than ``nsd`` of those above
     ``c``, at any of the ``scales``, is content the model lacks."""
-    q = np.concatenate([np.einsum("kab,kba->k", np.linalg.inv(model.spectra(th, slice(k0, k0 + _CHUNK), False)),
+    q = np.concatenate([np.einsum("kab,kba->k", _inverse(model.spectra(th, slice(k0, k0 + _CHUNK), False)),
                                   I[k0:k0 + _CHUNK]) for k0 in range(0, I.shape[0], _CHUNK)])
     return any(fitting.excess_runs(q, model.c, model.c, m, nsd).size for m in scales)
+
+
+def _inverse(S):
+    """``S^-1`` (:func:`_factors`; the LU inverse off the positive-definite cone)."""
+    try:
+        return _factors(S)[2]
+    except np.linalg.LinAlgError:
+        return np.linalg.inv(S)
 
 
 def _score(model, th, I):
@@ -304,13 +172,11 @@ def _score(model, th, I):
     fE = np.where(ia == ib, 1.0, 2.0)
     gE = np.where(ia == ib, 0.5, 1.0)
     g, F = np.zeros(model.size), np.zeros((model.size, model.size))
-    for k0 in range(0, I.shape[0], _CHUNK):
+    for k0, (_, Si) in zip(range(0, I.shape[0], _CHUNK), _inverses(model, th, I)):
         sl = slice(k0, k0 + _CHUNK)
-        S = model.spectra(th, sl, False)
-        Si = np.linalg.inv(S)
         m = model.m[sl]
         G = (Si - Si @ I[sl] @ Si) * m[:, None, None]
-        s, dsig, dom = (t * model.norm for t in _modal(model.w[sl], model.fs, sig, om, model.p, model.aliased))
+        s, dsig, dom = (t * model.norm for t in modal(model.w[sl], model.fs, sig, om, model.p, model.aliased))
         K = s.shape[0]
         coef = np.concatenate([dsig * sig, dom * model.sig0] + ([model.s_out[sl]] if no else []), axis=1)
         eE = np.concatenate([np.ones((K, nB)), np.repeat(model.x[sl, None], c, axis=1)], axis=1)   # (K, nE)
@@ -357,24 +223,30 @@ def _score(model, th, I):
 def _score_dense(model, th, I):
     """:func:`_score` from the derivatives ``dS`` formed (``lines x params^2 x channels^2``): the model with the
     load correlations of a pair, whose cross term the structured traces of :func:`_score` do not hold. With
-    ``S = L L^T``, ``tr(S^-1 dS_i S^-1 dS_j) = <M_i, M_j>`` for the symmetric ``M_i = L^-1 dS_i L^-T``: one
-    matrix product over the lines."""
+    ``S = L L^T``, ``tr(S^-1 dS_i S^-1 dS_j) = <M_i, M_j>`` for the symmetric ``M_i = L^-1 dS_i L^-T``: on the
+    upper triangles, ``M_i = K dS_i`` with ``K`` the Kronecker product of ``L^-1`` with itself folded onto the
+    triangles (``T = c (c + 1) / 2`` of ``c^2`` entries), one ``T x T`` product per line, then one matrix product
+    over the lines."""
     g, F = np.zeros(model.size), np.zeros((model.size, model.size))
+    c = model.c
+    iu = np.triu_indices(c)
+    off = (iu[0] != iu[1]).astype(float)
+    wt = np.sqrt(1.0 + off)
+    factors = _inverses(model, th, I)
     for k0 in range(0, I.shape[0], _CHUNK // 8):
-        sl = slice(k0, k0 + _CHUNK // 8)
-        S, dS = model.spectra(th, sl, True)
-        Li = np.linalg.inv(np.linalg.cholesky(S))
-        Si = Li.transpose(0, 2, 1) @ Li
+        sl, part = slice(k0, k0 + _CHUNK // 8), slice(k0 % _CHUNK, k0 % _CHUNK + _CHUNK // 8)
+        dS = model.spectra(th, sl, True)[1]
+        L, Si = (a[part] for a in factors[k0 // _CHUNK])
+        Li = _triangular_inverse(L)
         m = model.m[sl]
         G = (Si - Si @ I[sl] @ Si) * m[:, None, None]
-        K, P, c = dS.shape[0], dS.shape[1], dS.shape[2]
+        K, P = dS.shape[0], dS.shape[1]
         g += np.einsum("kq,kpq->p", G.reshape(K, c * c), dS.reshape(K, P, c * c))
-        LiT = Li.transpose(0, 2, 1)
-        X = (dS.reshape(K, P * c, c) @ LiT).reshape(K, P, c, c)                 # dS_i L^-T
-        M = (X.transpose(0, 1, 3, 2).reshape(K, P * c, c) @ LiT).reshape(K, P, c, c)   # L^-1 dS_i L^-T
-        iu = np.triu_indices(c)
-        wu = np.sqrt(np.where(iu[0] == iu[1], 1.0, 2.0))[None, :] * np.sqrt(m)[:, None]   # symmetric: one triangle
-        Mt = (M[:, :, iu[0], iu[1]] * wu[:, None, :]).transpose(1, 0, 2).reshape(P, -1)
+        La, Ld = Li[:, iu[0]], Li[:, iu[1]]                                      # (K, T, c): rows a, d of L^-1
+        Kt = La[:, :, iu[0]] * Ld[:, :, iu[1]]                                   # (K, T, T): L^-1_ab L^-1_de
+        Kt += La[:, :, iu[1]] * Ld[:, :, iu[0]] * off                            # + the (e, b) entry of dS
+        Kt *= wt[None, :, None] * np.sqrt(m)[:, None, None]                      # symmetric M: one triangle
+        Mt = (dS[:, :, iu[0], iu[1]] @ Kt.transpose(0, 2, 1)).transpose(1, 0, 2).reshape(P, -1)
         F += Mt @ Mt.T
     return g, F
 
@@ -410,7 +282,7 @@ def _start(model, I, shapes):
     ``I`` by reweighted least squares."""
     n, c, no, o = model.n, model.c, model.no, model.off
     th = np.zeros(model.size)
-    s = _modal(model.w, model.fs, model.sig0, model.om0, model.p, model.aliased)[0] * model.norm
+    s = modal(model.w, model.fs, model.sig0, model.om0, model.p, model.aliased)[0] * model.norm
     iu = model.iu
     m = iu[0].size
     diag = iu[0] == iu[1]
@@ -453,7 +325,7 @@ def fit_cluster(f: np.ndarray, Y: np.ndarray, fs: float, lam0: np.ndarray, shape
     directions, free amplitudes: their tails in the lines). Returns ``(lam (n,), sigma_std (n,), omega_std (n,),
     converged, nll, psi (n, c))`` with Fisher standard errors [1/s, rad/s]; not converged also when the fitted
     model misses content (:func:`misfit`). ``cross``: the modes' load correlations and residue phases free
-    (:class:`_Model`); ``full=False``: a diagonal background (each channel's own noise)."""
+    (:class:`fsikit.oma.jointmodel.SpectralModel`); ``full=False``: a diagonal background (each channel's own noise)."""
     Y = np.atleast_2d(Y)
     return fit_matrix(f, np.real(Y.T[:, :, None] * np.conj(Y.T[:, None, :])), fs, lam0, shapes, kind, aliased,
                       max_iter, lam_out, shapes_out, cross=cross, full=full)
@@ -465,26 +337,62 @@ def fit_matrix(f: np.ndarray, I: np.ndarray, fs: float, lam0: np.ndarray, shapes
     """:func:`fit_cluster` on the real part of the periodogram matrix ``I (K, c, c)`` (``Re Y_k Y_k^H``, or
     any estimate of ``S`` with the same expectation) on equally spaced lines ``f``; the likelihood runs on bins
     of lines (:func:`bins`, ``bin_fraction``), the misfit test on every line."""
+    pb = _problem(f, I, fs, lam0, shapes, kind, aliased, lam_out, shapes_out, bin_fraction, cross, full)
+    return _solve(pb, max_iter)[0]
+
+
+def _problem(f, I, fs, lam0, shapes, kind, aliased, lam_out, shapes_out, bin_fraction, cross, full, warm=None):
+    """What :func:`fit_matrix` fits: ``(model on the bins, model on every line, binned I, I, start theta, scale,
+    unit start shapes)``, ``I`` scaled to a unit mean of its diagonal; started from :func:`_start`, or from ``warm``
+    (:func:`_linear` of a fit of the same modes on other lines: a record's for its blocks) where that is finite."""
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
     scale2 = float(np.mean(np.diagonal(I, axis1=1, axis2=2)))
     I = np.asarray(I, dtype=float) / scale2
-    scale, nch = np.sqrt(scale2), I.shape[1]
+    nch = I.shape[1]
     unit = lambda v: v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)   # noqa: E731
     sh = unit(np.atleast_2d(np.asarray(shapes, dtype=float)))
     lam_out = np.atleast_1d(np.asarray(lam_out, dtype=complex))
     so = unit(np.asarray(shapes_out, dtype=float).reshape(lam_out.size, nch)) if lam_out.size else None
     f = np.asarray(f, dtype=float)
     w, span = 2 * np.pi * f, (2 * np.pi * f[0], 2 * np.pi * f[-1])
-    fullm = _Model(w, fs, lam0, int(kind), aliased, nch, lam_out, so, full=full, span=span, cross=cross)
+    fullm = SpectralModel(w, fs, lam0, int(kind), aliased, nch, lam_out, so, full=full, span=span, cross=cross)
     e = bins(f, np.concatenate([lam0, lam_out]), bin_fraction)
     cnt = np.diff(e)
     wb = np.add.reduceat(w, e[:-1]) / cnt
     Ib = np.add.reduceat(I, e[:-1], axis=0) / cnt[:, None, None]
-    model = _Model(wb, fs, lam0, int(kind), aliased, nch, lam_out, so, full=full, span=span, weight=cnt,
+    model = SpectralModel(wb, fs, lam0, int(kind), aliased, nch, lam_out, so, full=full, span=span, weight=cnt,
                    cross=cross)
-    scorer = _score_dense if cross else _score
-    Ifull, I = I, Ib
-    th = _start(model, I, sh)
+    th = None if warm is None else _warm(model, warm, scale2)
+    if th is None or not np.isfinite(_nll(model, th, Ib)):
+        th = _start(model, Ib, sh)
+    return model, fullm, Ib, I, th, np.sqrt(scale2), sh
+
+
+def _linear(pb, th) -> tuple:
+    """The linear parameters of the fit ``th`` of the problem ``pb`` (:func:`_problem`) in the data's units:
+    ``(psi (n, c)`` at unit modal peak, the outside amplitudes, ``B``, slopes ``)``."""
+    model, scale2 = pb[0], pb[5] ** 2
+    psi, q, B, slope = model.split(th)[2:]
+    return psi * pb[5] * np.sqrt(model.norm)[:, None], q * scale2, B * scale2, slope * scale2
+
+
+def _warm(model, warm, scale2):
+    """Start parameters of ``model`` (poles at its start) from the linear parameters ``warm`` (:func:`_linear`),
+    data scaled by ``scale2``; None when they do not fit the model."""
+    psi, q, B, slope = warm
+    o, th = model.off, np.zeros(model.size)
+    if psi.shape != (model.n, model.c) or q.size != model.no or model.off[8] > model.off[6]:
+        return None
+    th[o[2]:o[3]] = (psi / np.sqrt(scale2 * model.norm)[:, None]).ravel()
+    th[o[3]:o[4]], th[o[4]:o[5]], th[o[5]:o[6]] = q / scale2, B[model.iu] / scale2, slope / scale2
+    return th
+
+
+def _solve(pb, max_iter, quick=False):
+    """The fit of :func:`fit_matrix` of the problem ``pb`` (:func:`_problem`) and its parameters; ``quick``: its
+    likelihood only (no misfit test, no errors: NaN)."""
+    model, fullm, I, Ifull, th, scale, sh = pb
+    scorer = _score_dense if model.off[8] > model.off[7] else _score
     cols = np.arange(model.size)
 
     def nll_of(theta, rows):
@@ -494,17 +402,19 @@ def fit_matrix(f: np.ndarray, I: np.ndarray, fs: float, lam0: np.ndarray, shapes
         g, F = zip(*(scorer(model, t, I) for t in theta))
         return np.array(g), np.array(F)
 
+    bad = np.full(model.n, np.nan)
     if not np.isfinite(_nll(model, th, I)):
-        bad = np.full(lam0.size, np.nan)
-        return lam0, bad, bad, False, np.inf, sh
+        return (-model.sig0 + 1j * model.om0, bad, bad, False, np.inf, sh), th
     ths, nlls, conv = fitting.minimise(nll_of, score_of, th[None], cols, model.n, max_iter, tol_abs=NLL_TOL,
                                        tol_rel=0.0, kept_only=True)
     th, nll = ths[0], float(nlls[0])
-    converged = bool(conv[0]) and not misfit(fullm, th, Ifull)
     sig, om = model.poles(th)
+    if quick:
+        return (-sig + 1j * om, bad, bad, bool(conv[0]), nll, model.split(th)[2] * scale), th
+    converged = bool(conv[0]) and not misfit(fullm, th, Ifull)
     s_std, w_std = (a[0] for a in fitting.pole_stds(score_of(th[None], None)[1], cols, model.size, sig[None],
                                                      model.sig0[None], model.n))
-    return -sig + 1j * om, s_std, w_std, converged, nll, model.split(th)[2] * scale
+    return (-sig + 1j * om, s_std, w_std, converged, nll, model.split(th)[2] * scale), th
 
 
 def _cluster_lines(y, fs, lam0, halfwidth, limits, workers):
@@ -524,17 +434,26 @@ def _cluster_lines(y, fs, lam0, halfwidth, limits, workers):
     return [(m, keep * fs / N, Y[:, np.searchsorted(every, keep)]) for m, keep in sets]
 
 
-def _cluster_fits(lines, fs, lam0, shapes, kinds, max_iter=60):
+def _cluster_fits(lines, fs, lam0, shapes, kinds, problems, max_iter=60, quick=False, starts=None):
     """Every cluster's fit (``lines``: :func:`_cluster_lines`) for every response kind:
-    ``[(members, lines f, {kind: fit_cluster result})]``."""
+    ``[(members, lines f, {kind: fit_cluster result})]``, ``quick`` ones (:func:`_solve`). ``problems``: each
+    cluster's and kind's binned model, data and start (:func:`_problem`), kept for the next call; ``starts``:
+    :func:`refine`'s."""
     out = []
-    for m, f, Y in lines:
+    for c, (m, f, Y) in enumerate(lines):
         rest = np.setdiff1d(np.arange(lam0.size), m)
         fits: dict[int, tuple] = {}
+        I = np.real(Y.T[:, :, None] * np.conj(Y.T[:, None, :]))
         for kind in kinds:
             for aliased in ((False, True) if whittle.near_nyquist(lam0[m], fs).any() and kind <= 1 else (False,)):
-                res = fit_cluster(f, Y, fs, lam0[m], shapes[m], kind, aliased, max_iter, lam_out=lam0[rest],
-                                  shapes_out=shapes[rest])
+                key = (tuple(m), aliased)
+                if (c, kind, aliased) not in problems:
+                    warm = None if starts is None else starts.get(key)
+                    problems[c, kind, aliased] = _problem(f, I, fs, lam0[m], shapes[m], kind, aliased, lam0[rest],
+                                                          shapes[rest], None, False, True, warm)
+                res, th = _solve(problems[c, kind, aliased], max_iter, quick)
+                if starts is not None and not quick:
+                    starts.setdefault(key, _linear(problems[c, kind, aliased], th))
                 if kind not in fits or res[4] < fits[kind][4]:
                     fits[kind] = res
         out.append((m, f, fits))
@@ -542,14 +461,16 @@ def _cluster_fits(lines, fs, lam0, shapes, kinds, max_iter=60):
 
 
 def refine(y: np.ndarray, fs: float, lam0: np.ndarray, shapes: np.ndarray, kind, halfwidth: float,
-           limits: tuple[float, float], workers: int | None = None):
+           limits: tuple[float, float], workers: int | None = None, starts: dict | None = None):
     """Joint refinement of the poles ``lam0`` [rad/s] of record ``y (c, N)`` with start shapes ``shapes (n, c)``:
     ``(lam, sigma_std, omega_std, ok, psi, kind)``; a mode is not ok (start kept) when its cluster's fit did not
     converge, its decay rate moved more than 5x, its frequency left the fitted lines or it has no error.
     ``kind``: the response (0, 1, 2), or several, of which the one of least negative log-likelihood summed over
     the clusters after :data:`QUICK_ITER` iterations is kept (returned) and fitted to convergence. Near the
     Nyquist frequency (:func:`fsikit.oma.whittle.near_nyquist`) a displacement or velocity cluster is also
-    fitted with the aliased model and the likelier one is kept."""
+    fitted with the aliased model and the likelier one is kept. ``starts``: each cluster's fitted shapes, tail
+    amplitudes and background, by its members: an entry there is a cluster's start (instead of least squares: a
+    record's fit for the fits of its blocks, from its poles), one missing is added."""
     y = np.asarray(y, dtype=float)
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
     kinds = [int(kind)] if np.ndim(kind) == 0 else [int(k) for k in kind]
@@ -560,12 +481,12 @@ def refine(y: np.ndarray, fs: float, lam0: np.ndarray, shapes: np.ndarray, kind,
         return out, s_std, w_std, ok, psi, kinds[0]
     shapes = np.asarray(shapes, dtype=float)
     lines = _cluster_lines(y, fs, lam0, halfwidth, limits, workers)
-    best = kinds[0]
+    best, problems = kinds[0], dict[tuple, tuple]()
     if len(kinds) > 1:
-        quick = _cluster_fits(lines, fs, lam0, shapes, kinds, QUICK_ITER)
+        quick = _cluster_fits(lines, fs, lam0, shapes, kinds, problems, QUICK_ITER, True)
         total = {k: sum(c[2][k][4] for c in quick if all(np.isfinite(c[2][j][4]) for j in kinds)) for k in kinds}
         best = min(kinds, key=lambda k: total[k])
-    fits = _cluster_fits(lines, fs, lam0, shapes, [best])
+    fits = _cluster_fits(lines, fs, lam0, shapes, [best], problems, starts=starts)
     for m, f, res in fits:
         lam, ss, ws, conv, _, ps = res[best]
         good = fitting.accept(lam, lam0[m], ss, ws, conv, f[0], f[-1])
