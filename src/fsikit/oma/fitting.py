@@ -11,6 +11,7 @@ inverse Fisher information is the Cramer-Rao bound of every parameter, hence the
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import lapack
 
 __all__ = ["MAX_MOVE", "BIN_FRACTION", "minimise", "pole_stds", "accept", "excess_runs", "line_bins", "misfit_cut"]
 
@@ -33,46 +34,86 @@ def minimise(nll, score, th: np.ndarray, cols: np.ndarray, npole: int, max_iter:
     ones)."""
     th = np.array(th, dtype=float)
     B = th.shape[0]
-    rows = np.arange(B)
-    f = nll(th, rows)
+    if B == 1:
+        return _minimise_one(nll, score, th, cols, npole, max_iter, tol_abs, tol_rel, stall_rel, kept_only)
+    f = nll(th, np.arange(B))
     nu = np.full(B, NU_START)
-    active = np.isfinite(f)
+    active = np.flatnonzero(np.isfinite(f))         # the rows still iterating
     converged = np.zeros(B, dtype=bool)
     kept = np.zeros(B, dtype=int)
-    g, F = score(th, rows)
+    g, F = score(th, np.arange(B))
     eye = np.eye(F.shape[1])
+    uv = np.asarray(cols) < 2 * npole                # the free poles' (u, v) among the free parameters
     trials = 0
     with np.errstate(invalid="ignore", over="ignore", divide="ignore"):    # inf / NaN trials are refused below
-        while active.any() and (kept_only or trials < max_iter):
+        while active.size and (kept_only or trials < max_iter):
             trials += 1
-            D = np.einsum("bii->bi", F)
-            step = np.zeros_like(th)
-            a = np.flatnonzero(active)
-            lhs = F[a] + nu[a, None, None] * (D[a, :, None] * eye + 1e-300)
+            a, Fa, na = active, F[active], nu[active]
+            lhs = Fa + na[:, None, None] * (np.einsum("bii->bi", Fa)[:, :, None] * eye + 1e-300)
             try:
-                step[np.ix_(a, cols)] = -np.linalg.solve(lhs, g[a][:, :, None])[:, :, 0]
+                step = -np.linalg.solve(lhs, g[a][:, :, None])[:, :, 0]
             except np.linalg.LinAlgError:
-                step[np.ix_(a, cols)] = -np.stack([np.linalg.lstsq(m, v, rcond=None)[0] for m, v in zip(lhs, g[a])])
-            trial = th + step
-            ok = np.all(np.abs(trial[:, :npole]) < MAX_MOVE, axis=1) & np.all(np.isfinite(trial), axis=1) & active
-            ft = np.full(B, np.inf)
+                step = -np.stack([np.linalg.lstsq(m, v, rcond=None)[0] for m, v in zip(lhs, g[a])])
+            trial = th[a]
+            trial[:, cols] += step
+            ok = np.all(np.abs(trial[:, :npole]) < MAX_MOVE, axis=1) & np.all(np.isfinite(trial), axis=1)
+            ft = np.full(a.size, np.inf)
             if ok.any():
-                ft[ok] = nll(trial[ok], rows[ok])
-            acc = ok & (ft <= f)
-            stalled = active & ~acc & (nu * 10.0 >= NU_MAX)
-            small = np.max(np.abs(step[:, :2 * npole]), axis=1, initial=0.0) < 1e-8
-            done = acc & (small | (f - ft < tol_abs + tol_rel * np.abs(f)))
-            th[acc] = trial[acc]
-            at_min = np.ones(B, dtype=bool) if np.isinf(stall_rel) else np.abs(f - ft) < stall_rel * np.abs(f)
-            converged |= done | (stalled & at_min)
-            f = np.where(acc, ft, f)
-            nu = np.where(acc, np.maximum(nu / 3.0, 1e-12), nu * 10.0)
-            kept += acc
-            active &= ~done & (nu < NU_MAX) & ((kept < max_iter) if kept_only else True)
-            upd = acc & active
-            if upd.any():
-                g[upd], F[upd] = score(th[upd], rows[upd])
+                ft[ok] = nll(trial[ok] if not ok.all() else trial, a[ok])
+            fa = f[a]
+            acc = ok & (ft <= fa)
+            stalled = ~acc & (na * 10.0 >= NU_MAX)
+            small = np.max(np.abs(step[:, uv]), axis=1, initial=0.0) < 1e-8
+            done = acc & (small | (fa - ft < tol_abs + tol_rel * np.abs(fa)))
+            at_min = True if np.isinf(stall_rel) else np.abs(fa - ft) < stall_rel * np.abs(fa)
+            converged[a] |= done | (stalled & at_min)
+            th[a[acc]] = trial[acc]
+            f[a] = np.where(acc, ft, fa)
+            nu[a] = na = np.where(acc, np.maximum(na / 3.0, 1e-12), na * 10.0)
+            kept[a] += acc
+            live = ~done & (na < NU_MAX) & ((kept[a] < max_iter) if kept_only else True)
+            upd = a[acc & live]
+            active = a[live]
+            if upd.size:
+                g[upd], F[upd] = score(th[upd], upd)
     return th, f, converged
+
+
+def _minimise_one(nll, score, th, cols, npole, max_iter, tol_abs, tol_rel, stall_rel, kept_only):
+    """:func:`minimise` of a batch of one (the same steps and tests, on scalars: no row bookkeeping)."""
+    rows = np.zeros(1, dtype=int)
+    f, conv = float(nll(th, rows)[0]), False
+    if not np.isfinite(f):
+        return th, np.array([f]), np.array([False])
+    g, F = (x[0] for x in score(th, rows))
+    th, nu, kept, trials = th[0], NU_START, 0, 0
+    eye, uv = np.eye(F.shape[0]), np.asarray(cols) < 2 * npole
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):    # inf / NaN trials are refused below
+        while kept_only or trials < max_iter:
+            trials += 1
+            lhs = F + nu * (np.diagonal(F)[:, None] * eye + 1e-300)
+            step, info = lapack.dgesv(lhs, g)[2:]           # np.linalg.solve's LAPACK call, without its checks
+            if info:                                         # singular (np.linalg.solve raises)
+                step = np.linalg.lstsq(lhs, g, rcond=None)[0]
+            step = -step
+            trial = th.copy()
+            trial[cols] += step
+            ok = bool(np.all(np.abs(trial[:npole]) < MAX_MOVE) and np.all(np.isfinite(trial)))
+            ft = float(nll(trial[None], rows)[0]) if ok else np.inf
+            acc = ok and ft <= f
+            small = np.max(np.abs(step[uv]), initial=0.0) < 1e-8
+            done = acc and (small or f - ft < tol_abs + tol_rel * abs(f))
+            stalled = not acc and nu * 10.0 >= NU_MAX
+            conv = conv or done or (stalled and (np.isinf(stall_rel) or abs(f - ft) < stall_rel * abs(f)))
+            if acc:
+                th, f = trial, ft
+            nu = max(nu / 3.0, 1e-12) if acc else nu * 10.0
+            kept += acc
+            if done or nu >= NU_MAX or (kept_only and kept >= max_iter):
+                break
+            if acc:
+                g, F = (x[0] for x in score(th[None], rows))
+    return th[None], np.array([f]), np.array([conv])
 
 
 def pole_stds(F: np.ndarray, cols: np.ndarray, size: int, sig: np.ndarray, sig0: np.ndarray, npole: int):
@@ -126,7 +167,10 @@ def line_bins(f: np.ndarray, poles: np.ndarray, fraction: float | None = None) -
         return np.arange(f.size + 1)
     df = float(f[1] - f[0])
     f0, hw = poles.imag / (2 * np.pi), np.abs(poles.real) / (2 * np.pi)
-    d = np.min(np.sqrt((f[:, None] - f0[None]) ** 2 + hw[None] ** 2), axis=1)
+    d = f[None, :] - f0[:, None]                      # (poles, lines), in place: the nearest pole's distance
+    d *= d
+    d += (hw ** 2)[:, None]
+    d = np.sqrt(d.min(axis=0))                         # sqrt is monotone: the root of the least square
     width = np.maximum(1.0, np.floor(fraction * d / df))
     s = np.floor(np.concatenate([[0.0], np.cumsum(1.0 / width)]) + 1e-9)   # bin number of each line: a bin of w
     return np.concatenate([[0], np.flatnonzero(np.diff(s[:-1])) + 1, [f.size]])     # lines where the width is w

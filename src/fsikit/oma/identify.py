@@ -43,6 +43,7 @@ from fsikit.oma.whittle_estimator import (
     estimate_whittle,
     fit_significance,
     record_lines,
+    screened,
     shares_peak,
     significant,
 )
@@ -225,18 +226,19 @@ def _point_poles_detector(w: Work):
     return _point_poles_grown(w, nmax)
 
 
-def _point_selections(w: Work, channels, orders, kept: dict | None = None, generators: int | None = None,
+def _point_selections(w: Work, channels, orders, kept: dict | None = None, blocks=None,
                       stabs: dict | None = None) -> list:
     """PolyMAX selections of the auto half spectra of ``channels`` at model orders ``orders``; ``kept``: each
-    channel's poles of the orders computed before (extended here; generators of order ``generators``), ``stabs``
-    its stabilisation at fewer orders (replaced here: only the new orders are labelled)."""
+    channel's poles of the orders computed before (extended here; ``blocks``: every channel's generators,
+    :func:`fsikit.oma.polymax.auto_blocks`, else those of ``orders``), ``stabs`` its stabilisation at fewer orders
+    (replaced here: only the new orders are labelled)."""
     kept = {} if kept is None else kept
     stabs = {} if stabs is None else stabs
     new = [n for n in orders if n not in kept.get(channels[0], {})] if channels else []
     if new:
         assert w.sp.auto is not None                       # the per-point table asks for auto spectra
-        P_pts = polymax.lscf_poles_auto(w.sp.f, w.sp.auto[:, list(channels), 0], new, band=w.st.band, beta=w.sp.beta,
-                                        generators=generators)
+        P_pts = polymax.lscf_poles_auto(w.sp.f, w.sp.auto[:, :, 0], new, band=w.st.band, beta=w.sp.beta,
+                                        blocks=blocks, columns=list(channels))
         for ch, P in zip(channels, P_pts):
             kept.setdefault(ch, {}).update(P)
     for ch in channels:
@@ -259,8 +261,10 @@ def _point_poles_grown(w: Work, nmax: int) -> list:
     todo = list(range(w.y.shape[0]))
     kept: dict = {}
     stabs: dict = {}
+    assert w.sp.auto is not None                           # the per-point table asks for auto spectra
+    gen = polymax.auto_blocks(w.sp.f, w.sp.auto[:, :, 0], [nmax], band=w.st.band)   # every step's orders read them
     for k, n in enumerate(steps):
-        sels = _point_selections(w, todo, model_orders(w.opts, n), kept, nmax, stabs)
+        sels = _point_selections(w, todo, model_orders(w.opts, n), kept, gen, stabs)
         left = []
         for ch, sel in zip(todo, sels):
             fm = polymax.pole_to_modal(match_poles(np.array([q.lam_c for q in sel], dtype=complex), lam, df))[0]
@@ -326,7 +330,7 @@ def _cluster_lr(w: Work, est: Estimate, added: np.ndarray) -> np.ndarray:
     if not added.any() or est.fit is None:      # the detector's estimates test the detector's (cluster's) poles
         return est.lr
     ft, start = est.fit
-    return np.where(added, fit_significance(w, ft, np.where(added, detector_poles(w), start)), est.lr)
+    return np.where(added, fit_significance(w, ft, np.where(added, detector_poles(w), start), added), est.lr)
 
 
 def _drop_insignificant(w: Work, est: Estimate, progress, dropped: list) -> tuple[Work, Estimate]:
@@ -350,7 +354,7 @@ def _drop_insignificant(w: Work, est: Estimate, progress, dropped: list) -> tupl
         nyq, pair = whittle.near_nyquist(lam_s, w.fs), shares_peak(lam_d)
         left = closemodes.unconfirmed_clusters(lam_t, lam_d, added)
         off = est.astray if est.astray is not None else np.zeros(lam_t.size, dtype=bool)
-        keep = ((sig & ~off) | ~(pair | nyq | added)) & ~np.array([bool(x) for x in left], dtype=bool)
+        keep = ((sig & ~off) | ~screened(w, lam_t)) & ~np.array([bool(x) for x in left], dtype=bool)
         if keep.all():
             break
         cand = ~keep & added if (~keep & added).any() else ~keep

@@ -154,8 +154,7 @@ def modal_spectrum(f: np.ndarray, fs: float, lam: np.ndarray, residues: np.ndarr
 
 def _xgrid(f, span=None):
     lo, hi = (f[0], f[-1]) if span is None else span
-    c, h = 0.5 * (lo + hi), max(0.5 * (hi - lo), 1e-300)
-    return (f - c) / h
+    return (f - 0.5 * (lo + hi)) / max(0.5 * (hi - lo), 1e-300)
 
 
 def _tied_phase(th, npole, sig0, om0, tie):
@@ -170,8 +169,7 @@ def _tied_phase(th, npole, sig0, om0, tie):
 def _fixed_terms(f, fs, th, free, sig0, om0, model):
     """The basis ``(Ca, Cb)`` (B, n_fixed, nk) of the poles a fit holds (``~free``): their ``u, v`` never move, so it
     is computed once per fit (:func:`_evaluate` ``fixed``)."""
-    fx = np.flatnonzero(~free)
-    n = free.size
+    fx, n = np.flatnonzero(~free), free.size
     sub = th[:, np.concatenate([fx, n + fx, 2 * n + fx, 3 * n + fx])]
     return _terms(f, fs, sub, fx.size, sig0[fx], om0[fx], False, model != "sampled")[:2]
 
@@ -199,30 +197,29 @@ def _evaluate(f, fs, th, sig0, om0, deriv=False, model="sampled", tie=None, fixe
                            np.ones(npole, dtype=bool) if fixed is None else fixed[0])
     if tie is not None:
         phi, phu, phv = _tied_phase(th, npole, sig0, om0, tie)
-        amp = th[:, 2 * npole:3 * npole].copy()
-        th = th.copy()
+        amp, th = th[:, 2 * npole:3 * npole].copy(), th.copy()
         th[:, 2 * npole:3 * npole], th[:, 3 * npole:4 * npole] = amp * np.cos(phi), amp * np.sin(phi)
-    if fixed is None:
-        Ca, Cb, d = _terms(f, fs, th, npole, sig0, om0, deriv, model != "sampled", const["zz"])
-        free = slice(None)
-    else:
-        free, Ca_x, Cb_x = fixed
-        fi, fx = const["fi"], const["fx"]
-        Ca_f, Cb_f, d = _terms(f, fs, th[:, const["take"]], fi.size, sig0[fi], om0[fi], deriv, model != "sampled",
-                               const["zz"])
-        Ca, Cb = np.empty((th.shape[0], npole, f.size)), np.empty((th.shape[0], npole, f.size))
-        Ca[:, fi], Cb[:, fi], Ca[:, fx], Cb[:, fx] = Ca_f, Cb_f, Ca_x, Cb_x
-    X = const["X"]
-    S = (th[:, None, 2 * npole:3 * npole] @ Ca + th[:, None, 3 * npole:4 * npole] @ Cb)[:, 0] + th[:, 4 * npole:] @ X
+    fi, fx, nf, B, nk = const["fi"], const["fx"], const["fi"].size, th.shape[0], f.size
+    Ca, Cb, d = _terms(f, fs, th if fixed is None else th[:, const["take"]], nf, sig0[fi], om0[fi], deriv,
+                       model != "sampled", const["zz"])
+    J = np.empty((B, (2 * nf if deriv else 0) + 2 * npole + th.shape[1] - 4 * npole, nk))
+    L = J[:, 2 * nf:] if deriv else J            # the linear parameters' basis: Ca, Cb of every pole, background
+    L[:, fi], L[:, npole + fi], L[:, 2 * npole:] = Ca, Cb, const["X"]
+    if fixed is not None:
+        L[:, fx], L[:, npole + fx] = fixed[1], fixed[2]
+    S = (th[:, None, 2 * npole:3 * npole] @ L[:, :npole] + th[:, None, 3 * npole:4 * npole] @ L[:, npole:2 * npole])
+    S = S[:, 0] + th[:, 4 * npole:] @ const["X"]
     if not deriv:
         return S
-    B, nk = S.shape
+    J[:, :nf], J[:, nf:2 * nf] = d
     if tie is not None:
         c, s = np.cos(phi)[:, :, None], np.sin(phi)[:, :, None]
-        turn = (amp[:, :, None] * (c * Cb - s * Ca))[:, free]
-        d = [d[0] + turn * phu[:, free, None], d[1] + turn * phv[:, free, None]]
-        Ca = c * Ca + s * Cb
-    return S, np.concatenate([d[0], d[1], Ca, Cb, np.broadcast_to(X, (B,) + X.shape)], axis=1)
+        Ca, Cb = L[:, :npole], L[:, npole:2 * npole]
+        turn = (amp[:, :, None] * (c * Cb - s * Ca))[:, fi]
+        J[:, :nf] += turn * phu[:, fi, None]
+        J[:, nf:2 * nf] += turn * phv[:, fi, None]
+        L[:, :npole] = c * Ca + s * Cb
+    return S, J
 
 
 def tied_phase(lam: np.ndarray, kind: int) -> np.ndarray:
@@ -328,31 +325,15 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
           else np.array(init, dtype=float))
     free = np.ones(n, dtype=bool) if free is None else np.asarray(free, dtype=bool)
     cols = np.concatenate([np.flatnonzero(free), n + np.flatnonzero(free), lin_cols])
-    bad = ~np.all(_evaluate(f, fs, th, sig0, om0, model=model, tie=tie, span=span) > 0, axis=1)
-    if init is not None and bad.any():              # a start off the model's positive cone: the linear one
+    bad = None if init is None else ~np.all(_evaluate(f, fs, th, sig0, om0, model=model, tie=tie, span=span) > 0, 1)
+    if bad is not None and bad.any():               # a start off the model's positive cone: the linear one
         th[bad] = _init_linear(f, fs, Pn[bad], sig0, om0, nb, lin_cols, model, tie, span, rw)
     held = _fixed_terms(f, fs, th, free, sig0, om0, model) if not free.all() else None
     const = _constants(f, fs, nb, sig0, om0, model, span, free)
     nf = int(free.sum())
     jcols = cols if held is None else np.concatenate([np.arange(2 * nf), lin_cols - 2 * n + 2 * nf])
 
-    def fixed(rows):            # rows: sorted distinct rows of the batch (all of them: no copy)
-        if held is None:
-            return None
-        return (free, held[0], held[1]) if len(rows) == th.shape[0] else (free, held[0][rows], held[1][rows])
-
-    def nll_of(theta, rows):
-        St = _evaluate(f, fs, theta, sig0, om0, model=model, tie=tie, fixed=fixed(rows), span=span, const=const)
-        return _nll(St, Pn[rows], rw)
-
-    def score_of(theta, rows):
-        St, Jt = _evaluate(f, fs, theta, sig0, om0, deriv=True, model=model, tie=tie, fixed=fixed(rows), span=span,
-                           const=const)
-        Wj = Jt if jcols.size == Jt.shape[1] else Jt[:, jcols]                  # (k, m, nk), then / S in place
-        Wj /= St[:, None, :] if rw is None else St[:, None, :] / rw
-        r = (St - Pn[rows]) / St if rw is None else (St - Pn[rows]) / St * rw
-        return (Wj @ r[:, :, None])[:, :, 0], Wj @ Wj.transpose(0, 2, 1)
-
+    fixed, nll_of, score_of = _objective(f, fs, Pn, rw, sig0, om0, (model, tie, span), const, held, free, jcols)
     th, nll, converged = fitting.minimise(nll_of, score_of, th, cols, n, max_iter, stall_rel=1e-6)
     if diag is not None:
         S = _evaluate(lines[0], fs, th, sig0, om0, model=model, tie=tie, span=span,
@@ -366,12 +347,47 @@ def fit_window(f: np.ndarray, P: np.ndarray, fs: float, lam0: np.ndarray, backgr
     return -sig + 1j * om, s_std, w_std, converged
 
 
+def _objective(f, fs, Pn, rw, sig0, om0, how, const, held, free, jcols):
+    """:func:`fit_window`'s ``(fixed, nll_of, score_of)``; ``nll_of`` keeps ``S`` and its Jacobian for the score."""
+    model, tie, span = how
+    cache: dict = {}
+
+    def fixed(rows):            # rows: sorted distinct rows of the batch (all of them: no copy)
+        if held is None:
+            return None
+        return (free, held[0], held[1]) if len(rows) == Pn.shape[0] else (free, held[0][rows], held[1][rows])
+
+    def spectrum(theta, rows):
+        return _evaluate(f, fs, theta, sig0, om0, True, model, tie, fixed(rows), span, const)
+
+    def nll_of(theta, rows):
+        St, Jt = spectrum(theta, rows)
+        cache.update(theta=np.array(theta), rows=np.array(rows), S=St, J=Jt)
+        return _nll(St, Pn if len(rows) == Pn.shape[0] else Pn[rows], rw)
+
+    def score_of(theta, rows):
+        c, St = cache, None
+        k = np.minimum(np.searchsorted(c["rows"], rows), c["rows"].size - 1) if c else None
+        if k is not None and (c["rows"][k] == rows).all() and (c["theta"][k] == theta).all():
+            St, Jt = (c["S"], c["J"]) if k.size == c["rows"].size else (c["S"][k], c["J"][k])
+        c.clear()                                       # Jt is scaled in place below
+        if St is None:
+            St, Jt = spectrum(theta, rows)
+        Wj = Jt if jcols.size == Jt.shape[1] else Jt[:, jcols]                  # (k, m, nk), then / S in place
+        Wj /= St[:, None, :] if rw is None else St[:, None, :] / rw
+        r = (St - Pn[rows]) / St if rw is None else (St - Pn[rows]) / St * rw
+        return (Wj @ r[:, :, None])[:, :, 0], Wj @ Wj.transpose(0, 2, 1)
+
+    return fixed, nll_of, score_of
+
+
 def _nll(S, Pn, rw=None):
     """Whittle negative log-likelihood of each row of ``Pn`` (B, nk) under the spectra ``S`` (``inf`` where a line
     has ``S <= 0``); ``rw``: square roots of the lines in each bin (the bins' mean periodograms)."""
-    pos = np.all(S > 0, axis=1)
-    Ss = np.where(S > 0, S, 1.0)
-    t = np.log(Ss) + Pn / Ss
+    pos = S.min(axis=1) > 0
+    Ss = S if pos.all() else np.where(S > 0, S, 1.0)
+    t = np.log(Ss)
+    t += Pn / Ss
     return np.where(pos, np.sum(t, axis=1) if rw is None else t @ rw ** 2, np.inf)
 
 
@@ -446,19 +462,18 @@ def whittle_poles(f: np.ndarray, P: np.ndarray, lam0: np.ndarray, fs: float, hal
     P = np.atleast_2d(np.asarray(P, dtype=float))
     lam0 = np.atleast_1d(np.asarray(lam0, dtype=complex))
     B, n = P.shape[0], lam0.size
-    out = np.broadcast_to(lam0, (B, n)).copy()
-    s_std, w_std = np.full((B, n), np.nan), np.full((B, n), np.nan)
-    good = np.zeros((B, n), dtype=bool)
-    nll, span, phases = np.full((B, n), np.nan), np.full((n, 2), -1), np.zeros(n, dtype=int)
+    out, s_std, w_std = np.broadcast_to(lam0, (B, n)).copy(), np.full((B, n), np.nan), np.full((B, n), np.nan)
+    good, nll, span, phases = np.zeros((B, n), bool), np.full((B, n), np.nan), np.full((n, 2), -1), np.zeros(n, int)
     for r0 in (range(n) if targets is None else targets):
         sl = window_lines(f, lam0[r0], halfwidth, limits, lam0[~hold[r0]])
         rows = np.array([r0]) if own_rows else np.arange(B)
-        res = _fit_target(f[sl], P[rows, sl], fs, lam0, r0, background, joint, hold[r0], kind, bin_fraction)
+        fit = (fs, lam0, r0, background, joint, hold[r0], kind, bin_fraction)
+        res = _fit_target(f[sl], P[rows, sl], *fit, want=diag is not None or hold[r0].any())
         if res is not None and hold[r0].any():
             cut = fitting.misfit_cut(f[sl], res[2], lam0[r0].imag / (2 * np.pi))
             if cut is not None:         # an unmodelled peak (an undetected mode) in the opened window: leave it out
                 sl = slice(sl.start + cut.start, sl.start + cut.stop)
-                res = _fit_target(f[sl], P[rows, sl], fs, lam0, r0, background, joint, hold[r0], kind, bin_fraction)
+                res = _fit_target(f[sl], P[rows, sl], *fit, want=diag is not None)
         if res is None:
             continue
         fk, (lam, ss, ws, conv), k = f[sl], res[0], res[1]
@@ -492,9 +507,9 @@ def _first_pass(f, P, lam0, fs, common, targets, passes, hold, kind):
     return best
 
 
-def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r, kind=None, bin_fraction=None):
+def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r, kind=None, bin_fraction=None, want=True):
     """One window's fit for target ``r0``: ``((lam, s, w, conv), k, ratio, nll, phases)`` (``k`` its column,
-    ``phases`` its poles whose residue is not held real) or None.
+    ``phases`` its poles whose residue is not held real) or None (``want=False``: ``ratio`` None, ``nll`` NaN).
 
     Near the Nyquist frequency (``MIRROR_BANDWIDTHS``) the sampled and the continuous-time model are both fitted
     and each row keeps the likelier (same lines, same parameters): a sampled record or an anti-alias filtered one."""
@@ -510,13 +525,14 @@ def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r, kind=None, bin_f
     free = (inside == r0) | (joint & ~hold_r[inside] & seen)
     real = real_residues(lam0[inside], 1.0 / (fk[1] - fk[0]))
     edges = fitting.line_bins(fk, lam0[inside], bin_fraction)
-    best = None
-    for model in (("sampled", "continuous") if near_nyquist(lam0[r0], fs) else ("sampled",)):
-        diag: dict = {}
+    best: list | None = None
+    models = ("sampled", "continuous") if near_nyquist(lam0[r0], fs) else ("sampled",)
+    for model in models:
+        diag: dict | None = {} if want or len(models) > 1 else None
         fit = fit_window(fk, P, fs, lam0[inside], background, free=free, diag=diag, model=model, real=real,
                          kind=kind, edges=edges)
-        if best is None:
-            best = [fit, diag["ratio"], diag["nll"]]
+        if best is None or diag is None:
+            best = [fit, None, np.full(P.shape[0], np.nan)] if diag is None else [fit, diag["ratio"], diag["nll"]]
             continue
         better = diag["nll"] < best[2]        # the model the record follows (sampled, or anti-alias filtered)
         best[0] = tuple(np.where(better[:, None] if o.ndim == 2 else better, o, b) for o, b in zip(fit, best[0]))
@@ -528,7 +544,7 @@ def _fit_target(fk, P, fs, lam0, r0, background, joint, hold_r, kind=None, bin_f
 
 def significance(f: np.ndarray, P: np.ndarray, lam: np.ndarray, fs: float, halfwidth: float = 25.0,
                  limits: tuple[float, float] | None = None, hold: np.ndarray | None = None,
-                 background: int = 2, kind: int | None = None) -> np.ndarray:
+                 background: int = 2, kind: int | None = None, test: np.ndarray | None = None) -> np.ndarray:
     """Likelihood-ratio statistic of every pole of ``lam`` [rad/s] in its own Whittle window: ``(n,)``.
 
     Row ``r`` of ``P`` (``(n, nf)`` on lines ``f`` [Hz]) is pole ``r``'s periodogram (its projection of the
@@ -542,13 +558,13 @@ def significance(f: np.ndarray, P: np.ndarray, lam: np.ndarray, fs: float, halfw
     (:func:`fsikit.oma.identify.significant`). ``inf``: window too short to test, a fit failed, or
     a neighbour fitted without pole ``r`` moved within one decay rate of it (took its peak: the same mode). Near
     the Nyquist frequency both likelihoods are the better of the sampled and the continuous-time model (as in the
-    fit; a pole alone in its window there is tested against the background alone).
+    fit; a pole alone in its window there is tested against the background alone). ``test`` (n,): the poles tested
+    (default all; each pole's test is its own: the others are ``inf``, untested).
     """
     lam = np.atleast_1d(np.asarray(lam, dtype=complex))
-    n = lam.size
+    n, out = lam.size, np.full(lam.size, np.inf)
     hold = np.zeros((n, n), dtype=bool) if hold is None else np.asarray(hold, dtype=bool)
-    out = np.full(n, np.inf)
-    for r in range(n):
+    for r in (range(n) if test is None else np.flatnonzero(test)):
         sl = window_lines(f, lam[r], halfwidth, limits)       # not closed by the neighbours' peaks: fitted with
         fk = f[sl]
         if fk.size < 12:

@@ -4,7 +4,8 @@ periodogram matrix of all channels (§I.4.2; :mod:`fsikit.oma.whittle`, :mod:`fs
 :func:`whittle_fit` fits every detected mode on its modal-filter projection (:func:`modal_filter`) with the exact
 modal spectrum, then on the periodogram matrix of all channels (:func:`fsikit.oma.joint.refine`) or, where that
 does not apply, with the residue phases tied to the likeliest response; :func:`estimate_whittle` adds the blocks
-and every pole's likelihood-ratio significance (:func:`significant`).
+and the likelihood-ratio significance (:func:`significant`) of the poles the screening of poles reads
+(:func:`screened`; the others ``inf``).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from fsikit.oma.options import RESPONSES, Estimate, Work
 
 __all__ = ["TIE_LEVEL", "AGREE", "FALSE_ALARM", "WhittleFit", "whittle_fit", "estimate_whittle", "significant",
            "shares_peak", "modal_filter", "record_lines",
-           "fit_significance", "add_blocks"]
+           "fit_significance", "screened", "add_blocks"]
 
 TIE_LEVEL = 0.01        # a tied residue phase is kept unless the likelihood rejects it at this level
 AGREE = 5.0             # the matrix fit of a pole is kept within this many standard errors of its projection fit
@@ -136,6 +137,7 @@ class WhittleFit:
     tried: bool = False           # the periodogram-matrix fit was run
     pair: np.ndarray | None = None   # the close pairs' modes whose values come from their joint fit (pairfit)
     pair_notes: tuple = ()        # why a close pair's joint fit did not hold
+    starts: dict | None = None    # the matrix fit's clusters' linear parameters: its blocks' starts (joint.refine)
 
 
 def cluster_shapes(w: Work) -> dict[int, np.ndarray]:
@@ -168,7 +170,8 @@ def whittle_fit(w: Work, lam0: np.ndarray) -> WhittleFit:
         back = ~okk & fits[None][3]          # a mode whose tied fit failed keeps its free one
         lam, s_std, w_std = (np.where(back, b, a) for a, b in zip((lam, s_std, w_std), fits[None][:3]))
         return WhittleFit(lam, s_std, w_std, okk | back, W, hold, kind, why, V, nomatrix)
-    lj, sj, wj, matrix, psi, kind = joint.refine(w.y, w.fs, start, V, kinds, hw, band, w.opts.workers)
+    starts: dict = {}
+    lj, sj, wj, matrix, psi, kind = joint.refine(w.y, w.fs, start, V, kinds, hw, band, w.opts.workers, starts)
     pair, lp, sp_, wp, notes = _pair_fits(w, lam0, np.where(matrix, lj, start), psi, kind)
     with np.errstate(invalid="ignore"):     # two consistent estimates of one pole differ by less than the larger
         far = (np.abs(lj.real - lam.real) > AGREE * np.fmax(s_std, sj)) | (np.abs(lj.imag - lam.imag)
@@ -185,7 +188,7 @@ def whittle_fit(w: Work, lam0: np.ndarray) -> WhittleFit:
     why = (f"{name} ({how}; {int(matrix.sum())} of {lam.size} modes from the periodogram matrix of all channels"
            + ("" if matrix.all() else ", the others from their projection with free residue phases") + ")")
     return WhittleFit(lam, s_std, w_std, ok | matrix | pair, W, hold, None, why, psi, matrix, kind, tried=True,
-                      pair=pair, pair_notes=notes)
+                      pair=pair, pair_notes=notes, starts=starts)
 
 
 def _pair_fits(w: Work, lam0: np.ndarray, lam: np.ndarray, psi: np.ndarray, kind: int):
@@ -254,12 +257,25 @@ def _response(w: Work, fk, P, start, hold):
                      f"{min(v for j, v in lr.items() if j != k):.3g})")
 
 
-def fit_significance(w: Work, ft: WhittleFit, lam: np.ndarray) -> np.ndarray:
+def fit_significance(w: Work, ft: WhittleFit, lam: np.ndarray, test: np.ndarray | None = None) -> np.ndarray:
     """Every pole's likelihood-ratio statistic (:func:`fsikit.oma.whittle.significance`) on its projection of the
-    channels in the Whittle fit ``ft``, the poles at ``lam`` [rad/s]."""
+    channels in the Whittle fit ``ft``, the poles at ``lam`` [rad/s] (``test``: only these poles, the others
+    ``inf``)."""
     hw, band = w.opts.halfwidth, w.st.band
     fk, Y = record_lines(w.y, w.fs, lam, hw, band, w.opts.workers)
-    return whittle.significance(fk, np.abs(ft.W @ Y) ** 2, lam, w.fs, hw, band, ft.hold, kind=ft.kind)
+    return whittle.significance(fk, np.abs(ft.W @ Y) ** 2, lam, w.fs, hw, band, ft.hold, kind=ft.kind, test=test)
+
+
+def screened(w: Work, lam: np.ndarray, cluster_only: bool = True) -> np.ndarray:
+    """The poles whose significance decides whether they stay (:func:`fsikit.oma.identify` drops a pole the
+    likelihood does not need only among these): those sharing a peak with another detector pole
+    (:func:`shares_peak`), near the Nyquist frequency at ``lam`` [rad/s] (the cluster-only ones at the detector's
+    pole) and the cluster-only ones (:data:`fsikit.oma.closemodes.ADDED`; ``cluster_only=False``: not these, which
+    are tested at their cluster's pole)."""
+    lam_d = detector_poles(w)
+    added = np.array([p.status == closemodes.ADDED for p in w.sel], dtype=bool)
+    out = shares_peak(lam_d) | whittle.near_nyquist(np.where(added, lam_d, lam), w.fs) | added
+    return out if cluster_only else out & ~added
 
 
 def estimate_whittle(w: Work, progress, blocks: bool = True) -> Estimate:
@@ -272,7 +288,7 @@ def estimate_whittle(w: Work, progress, blocks: bool = True) -> Estimate:
         return Estimate(lam0, empty, empty, np.zeros(0, dtype=bool), blk)
     ft = whittle_fit(w, lam0)
     start = np.where(ft.ok, ft.lam, lam0)
-    lr = fit_significance(w, ft, start)
+    lr = fit_significance(w, ft, start, screened(w, start, cluster_only=False))   # the others stay whatever it is
     est = Estimate(ft.lam, ft.s_std, ft.w_std, ft.ok, np.zeros((0, lam0.size), dtype=complex), lr, ft.why,
                    ft.matrix if ft.tried else None, fit=(ft, start), pair=ft.pair, pair_notes=ft.pair_notes)
     return add_blocks(w, est, progress) if blocks else est
@@ -280,8 +296,8 @@ def estimate_whittle(w: Work, progress, blocks: bool = True) -> Estimate:
 
 def add_blocks(w: Work, est: Estimate, progress) -> Estimate:
     """The block poles of a whole-record estimate of :func:`estimate_whittle` (``blocks=False``): each block through
-    the same estimator, from the record's poles and shapes (the screening of poles needs no blocks: a pole dropped
-    then costs no block fits)."""
+    the same estimator, from the record's poles, shapes and (matrix fit) backgrounds (the screening of poles needs no
+    blocks: a pole dropped then costs no block fits)."""
     if est.fit is None:
         return est
     ft, start = est.fit
@@ -293,7 +309,8 @@ def add_blocks(w: Work, est: Estimate, progress) -> Estimate:
             fb, Yb = record_lines(yb, w.fs, start, hw, band, w.opts.workers)
             lb, _, _, okb = _fit_projections(fb, Yb, start, ft.W, w.fs, hw, band, ft.hold, ft.kind)
         if ft.matrix.any():
-            lj, _, _, okj = joint.refine(yb, w.fs, start, ft.psi, ft.matrix_kind, hw, band, w.opts.workers)[:4]
+            lj, _, _, okj = joint.refine(yb, w.fs, start, ft.psi, ft.matrix_kind, hw, band, w.opts.workers,
+                                         dict(ft.starts or {}))[:4]
             lb, okb = np.where(ft.matrix, lj, lb), np.where(ft.matrix, okj, okb)
         blk.append(np.where(okb, lb, np.nan))
     return replace(est, blocks=np.array(blk, dtype=complex).reshape(len(blk), n), fit=None)
