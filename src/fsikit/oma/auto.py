@@ -42,7 +42,11 @@ __all__ = ["Settings", "LAG_DECAYS", "WINDOW_FRACTION", "ORDER_STEPS", "coarse_l
 LAG_DECAYS = 4.0          # lags span 4 decay times of the slowest mode
 WINDOW_FRACTION = 0.25    # the exponential window adds 25 % of the smallest decay rate
 RECORD_LAGS = 4           # the record holds at least 4 x the lags
-ORDER_STEPS = (8, 16, 24, 32, 48, 64, 96, 128)
+#: the maximum orders tried, about a fifth to a third apart above 24: each order's poles are computed once as they grow
+#: (the companion matrices' eigenvalues cost the cube of order x references), so the step that confirms the
+#: previous one is most of the cost; a 10-mode frame whose selections settle at 80 (7 modes at 64, 8 at 72-128) had
+#: confirmed 96 at 128 (2/3 of its detection), and with every channel a reference its settled 32 at 48
+ORDER_STEPS = (8, 16, 24, 32, 40, 48, 64, 80, 96, 128)
 KEEP_FIRST = 2.0          # the rule's pass reports the modes whose own lags are within 2x of its lags
 MAX_MISFIT = 8.0          # no pass reports a mode whose own lags are more than 8x away from its lags
 MIN_LAGS = 64

@@ -6,8 +6,9 @@ however the peak's height varies. Two modes with distinct shapes inside one half
 there: the second eigenvalue rises with the weaker mode's peak. :func:`second_shape` measures, for a mode
 ``lambda``, the mean second eigenvalue of the smoothed periodogram matrix (``Re Y Y^H`` averaged over a tenth of a
 half-power bandwidth, at least 5 lines) over the half-power band ``|f - f_r| < sigma / pi``, relative to its median
-over the mode's ``+- halfwidth`` bandwidth window: about 1 for an isolated mode (0.5-3.7 measured on isolated
-modes of 1-3 % damping, 1-10 % noise, 6 channels, 1200 s), 12-290 for pairs 1-1.5 % apart
+over the mode's ``+- halfwidth`` bandwidth window (every ``m``-th line of it, :func:`_level_rows`): about 1 for an
+isolated mode (0.5-3.7 measured on isolated modes of 1-3 % damping, 1-10 % noise, 6 channels, 1200 s), 12-290 for
+pairs 1-1.5 % apart
 (``tests/oma/test_oma_closemodes.py``). A ratio above :data:`RANK_RATIO` with no other identified mode in the
 band is a pair the identification did not separate: :func:`unresolved_pairs` names it in a warning, never a
 silent merge.
@@ -16,6 +17,7 @@ silent merge.
 from __future__ import annotations
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from fsikit.oma import polymax, whittle
 from fsikit.oma.clusters import MAC_STABLE, Cluster, mac_matrix
@@ -27,13 +29,23 @@ __all__ = ["RANK_RATIO", "second_shape", "unresolved_pairs", "reconcile", "peak_
 RANK_RATIO = 8.0
 
 
-def _smoothed_matrix(Y: np.ndarray, m: int) -> np.ndarray:
-    """``Re Y_k Y_k^H`` (K, c, c) averaged over ``2 m + 1`` neighbouring lines."""
-    I = np.real(Y.T[:, :, None] * np.conj(Y.T[:, None, :]))
-    c = np.cumsum(np.concatenate([np.zeros((1,) + I.shape[1:]), I]), axis=0)
-    K = I.shape[0]
-    lo, hi = np.clip(np.arange(K) - m, 0, K), np.clip(np.arange(K) + m + 1, 0, K)
-    return (c[hi] - c[lo]) / (hi - lo)[:, None, None]
+def _smoothed_matrix(Y: np.ndarray, m: int, rows: np.ndarray) -> np.ndarray:
+    """``Re Y_k Y_k^H`` (len(rows), c, c) of the DFT lines ``Y (c, K)`` averaged over the ``2 m + 1`` lines around each
+    line of ``rows`` (fewer at the ends): one batched product of each row's window of lines with itself."""
+    c, K = Y.shape
+    k = np.asarray(rows, dtype=int)
+    W = sliding_window_view(np.pad(Y, ((0, 0), (m, m))), 2 * m + 1, axis=1)[:, k].transpose(1, 0, 2)
+    Wr, Wi = np.ascontiguousarray(W.real), np.ascontiguousarray(W.imag)
+    S = Wr @ Wr.transpose(0, 2, 1) + Wi @ Wi.transpose(0, 2, 1)
+    return S / (np.minimum(k + m + 1, K) - np.maximum(k - m, 0))[:, None, None]
+
+
+def _level_rows(K: int, m: int) -> np.ndarray:
+    """The lines of a window of ``K`` whose smoothed matrices (``2 m + 1`` lines each) give the window's median
+    level: every ``m``-th line. Neighbouring lines' averages share all but ``2 k`` of their ``2 m + 1`` lines, so
+    the median of the window's second eigenvalues is the median of these (a window of 25 bandwidths at 10 lines per
+    tenth of a bandwidth has 2,500 of them), at a ``1 / m`` of the eigenvalue problems."""
+    return np.arange(m // 2, K, max(1, m))
 
 
 def second_shape(y: np.ndarray, fs: float, lam: complex, halfwidth: float = 25.0,
@@ -62,17 +74,17 @@ def _shapes_in_peak(y, fs: float, lam: complex, halfwidth: float, limits):
         return nan
     f = keep * fs / N
     m = max(2, int(0.1 * sig / np.pi / (fs / N)))
-    S = _smoothed_matrix(whittle.fft_lines(y, fs, keep), m)
-    band = np.abs(f - f0) < sig / np.pi
-    if band.sum() < 1:
+    Y = whittle.fft_lines(y, fs, keep)
+    band = np.flatnonzero(np.abs(f - f0) < sig / np.pi)
+    if band.size < 1:
         return nan
+    level = float(np.median(np.linalg.eigvalsh(_smoothed_matrix(Y, m, _level_rows(keep.size, m)))[:, -2]))
+    S = _smoothed_matrix(Y, m, band)
     ev = np.linalg.eigvalsh(S)                  # the eigenvectors only at the line where they are used
-    level = float(np.median(ev[:, -2]))
-    ratio = float(np.mean(ev[band, -2]) / level) if level > 0 else float("inf")
-    i = np.flatnonzero(band)[int(np.argmax(ev[band, -2]))]
-    i1 = np.flatnonzero(band)[int(np.argmax(ev[band, -1]))]
+    ratio = float(np.mean(ev[:, -2]) / level) if level > 0 else float("inf")
+    i, i1 = int(np.argmax(ev[:, -2])), int(np.argmax(ev[:, -1]))
     V = np.linalg.eigh(S[i])[1]
-    return ratio, float(f[i1]), float(f[i]), V[:, -1], V[:, -2]
+    return ratio, float(f[band[i1]]), float(f[band[i]]), V[:, -1], V[:, -2]
 
 
 SEPARATION_STDS = 3.0   # a pair is separated when its spacing is this many standard errors of the difference
@@ -129,12 +141,11 @@ def rank_ratio_below(y: np.ndarray, fs: float, lam: complex, threshold: float = 
     m = max(2, int(0.1 * sig / np.pi / (fs / N)))
     Y = whittle.fft_lines(y, fs, keep)
     top = np.sort(np.argsort(np.median(Y.real ** 2 + Y.imag ** 2, axis=1))[-min(c, BOUND_CHANNELS):])
-    S = _smoothed_matrix(Y[top], m)                          # these channels' entries of second_shape's matrices
+    S = _smoothed_matrix(Y[top], m, _level_rows(keep.size, m))   # these channels' entries of second_shape's level
     i, j = np.triu_indices(top.size, 1)
     a, d, b = S[:, i, i], S[:, j, j], S[:, i, j]
     level = float(np.median(np.max(0.5 * (a + d) - np.sqrt((0.5 * (a - d)) ** 2 + b ** 2), axis=1)))
-    k0, k1 = max(int(band[0]) - m, 0), min(int(band[-1]) + m + 1, keep.size)     # the band's lines and their m
-    ev2 = np.linalg.eigvalsh(_smoothed_matrix(Y[:, k0:k1], m)[band - k0])[:, -2]  # neighbours: the same averages
+    ev2 = np.linalg.eigvalsh(_smoothed_matrix(Y, m, band))[:, -2]
     return bool(level > 0 and float(np.mean(ev2)) <= threshold * level * (1.0 - 1e-9))
 
 

@@ -61,15 +61,17 @@ def _stab_select(P: dict, f, band, opts: Options, known=None):
 
 
 def _polymax_grown(f, H, band, beta, opts: Options, cap: int):
-    """:func:`_auto_orders` of PolyMAX: the poles of every order are computed once (generators of order ``cap``)
-    and kept as the maximum order grows (each step refitted orders 1..k: 3-7 s of a 10-channel record)."""
+    """:func:`_auto_orders` of PolyMAX: the poles of every order are computed once (generators of order ``cap``,
+    computed once) and kept as the maximum order grows (each step refitted orders 1..k: 3-7 s of a 10-channel
+    record)."""
     poles: dict = {}
     last: list = [None]                  # the previous step's stabilisation: its orders' labels are kept
+    gen = polymax.normal_blocks(f, H, [cap], band=band)      # every step's orders read the same generators
 
     def run(k):
         new = [n for n in model_orders(opts, k) if n not in poles]
         if new:
-            poles.update(polymax.lscf_poles(f, H, new, band=band, beta=beta, generators=cap))
+            poles.update(polymax.lscf_poles(f, H, new, beta=beta, blocks=gen))
         out = _stab_select({n: poles[n] for n in model_orders(opts, k)}, f, band, opts, last[0])
         last[0] = out[0]
         return out

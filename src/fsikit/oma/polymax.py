@@ -43,7 +43,7 @@ from fsikit.errors import InputError
 
 __all__ = ["Pole", "StabCriteria", "Stabilisation", "lscf_poles", "stabilisation", "select_physical",
            "correct_exponential_window", "pole_to_modal", "plot_stabilisation", "split_poles",
-           "lscf_poles_auto", "frequency_unit"]
+           "lscf_poles_auto", "frequency_unit", "NormalBlocks", "normal_blocks", "auto_blocks"]
 
 
 def pole_to_modal(lam: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -149,9 +149,74 @@ def _band_poles(n: int, z: np.ndarray, lam: np.ndarray, band: tuple[float, float
     return [Pole(n, complex(lam[i]), complex(lc), float(fc), float(zc), vectors[:, i])
             for i, lc, fc, zc in zip(idx, lcs, fcs, zcs)]
 
+@dataclass(frozen=True)
+class NormalBlocks:
+    """The Toeplitz generators of pLSCF's normal matrices (module docstring) up to order ``nmax``, and the band's
+    map onto the unit circle: every order ``n <= nmax`` reads its matrices from them. ``c``: ``(cR, cS, cT)`` of
+    :func:`normal_blocks` (``(2 nmax + 1,)``, ``(2 nmax + 1, l, m)``, ``(2 nmax + 1, l, m, m)``), or the columns of
+    :func:`auto_blocks` (one per spectrum). ``band`` [Hz], ``wc`` [rad/s], ``dtp`` [s]."""
+
+    c: tuple
+    nmax: int
+    band: tuple[float, float]
+    wc: float
+    dtp: float
+
+
+def _generator_order(f: np.ndarray, orders, band, frac: float, generators: int | None):
+    orders, nmax, band_, wc, dtp, theta = _orders_and_circle(f, orders, band, frac)
+    if generators is not None:
+        nmax = max(nmax, int(generators))
+        if f.size < 2 * (nmax + 1):
+            raise InputError(f"{f.size} frequency lines are too few for model order {nmax}", field="--max-order")
+    return nmax, band_, wc, dtp, theta
+
+
+def _orders_within(orders, g: NormalBlocks) -> list[int]:
+    """The model orders ``orders`` sorted, each read from the generators ``g`` (of at least their order)."""
+    out = sorted({int(n) for n in orders if int(n) >= 1})
+    if not out or out[-1] > g.nmax:
+        raise InputError(f"model orders up to {out[-1] if out else 0} need generators of at least that order",
+                         field="--max-order")
+    return out
+
+
+def normal_blocks(f: np.ndarray, H: np.ndarray, orders: Sequence[int] | np.ndarray,
+                  band: tuple[float, float] | None = None, weights: np.ndarray | None = None, frac: float = 0.8,
+                  generators: int | None = None) -> NormalBlocks:
+    """The generators :func:`lscf_poles` reads the matrices of ``orders`` from (its parameters): of the largest of
+    ``orders`` and ``generators``, of the spectra scaled to unit RMS (the poles do not depend on the scale)."""
+    f = np.asarray(f, dtype=float)
+    H = np.asarray(H, dtype=complex)
+    H = H[:, None, None] if H.ndim == 1 else H[:, :, None] if H.ndim == 2 else H
+    nmax, band_, wc, dtp, theta = _generator_order(f, orders, band, frac, generators)
+    scale = np.sqrt(np.mean(np.abs(H) ** 2))
+    if not np.isfinite(scale) or scale == 0:
+        raise InputError("spectra are zero or not finite in the band", field="--band")
+    return NormalBlocks(_normal_blocks(theta, H / scale, nmax, weights), nmax, band_, wc, dtp)
+
+
+def auto_blocks(f: np.ndarray, Hs: np.ndarray, orders: Sequence[int] | np.ndarray,
+                band: tuple[float, float] | None = None, frac: float = 0.8,
+                generators: int | None = None) -> NormalBlocks:
+    """:func:`normal_blocks` of each of the ``nb`` single-output single-reference spectra ``Hs (nf, nb)`` (unit
+    weights), from one matrix product: ``c = (cR (P,), cS (P, nb), cT (P, nb))`` for :func:`lscf_poles_auto`."""
+    f = np.asarray(f, dtype=float)
+    Hs = np.asarray(Hs, dtype=complex).reshape(f.size, -1)
+    nf, nb = Hs.shape
+    nmax, band_, wc, dtp, theta = _generator_order(f, orders, band, frac, generators)
+    scale = np.sqrt(np.mean(np.abs(Hs) ** 2, axis=0))
+    if not np.all(np.isfinite(scale)) or np.any(scale == 0):
+        raise InputError("spectra are zero or not finite in the band", field="--band")
+    Hn = Hs / scale
+    c = _toeplitz_sums(theta, np.concatenate([np.ones((nf, 1)), Hn, np.abs(Hn) ** 2], axis=1), nmax)
+    return NormalBlocks((c[:, 0], c[:, 1:1 + nb], c[:, 1 + nb:]), nmax, band_, wc, dtp)
+
+
 def lscf_poles(f: np.ndarray, H: np.ndarray, orders: Sequence[int] | np.ndarray,
                band: tuple[float, float] | None = None, beta: float = 0.0, weights: np.ndarray | None = None,
-               frac: float = 0.8, progress=lambda x: x, generators: int | None = None) -> dict[int, list[Pole]]:
+               frac: float = 0.8, progress=lambda x: x, generators: int | None = None,
+               blocks: NormalBlocks | None = None) -> dict[int, list[Pole]]:
     """pLSCF poles at each model order.
 
     Parameters
@@ -165,27 +230,17 @@ def lscf_poles(f: np.ndarray, H: np.ndarray, orders: Sequence[int] | np.ndarray,
     generators : the order of the Toeplitz generators (default: the largest of ``orders``; at least that): a
         run that grows its maximum order gives every call the final cap, so that each order's poles are computed
         once, the same in every call.
+    blocks : the normal equations' generators of these spectra (:func:`normal_blocks`, the same ``band``,
+        ``weights``, ``frac``, of an order at least the largest of ``orders``), computed once for every call of a
+        growing maximum order; ``f``, ``H``, ``band``, ``weights``, ``frac`` and ``generators`` are then not used.
 
     Returns ``{order: [Pole, ...]}`` with poles inside the band, ``Re lambda < 0``, sorted by
     frequency; ``f_hz``/``damping`` are the window-corrected values.
     """
-    f = np.asarray(f, dtype=float)
-    H = np.asarray(H, dtype=complex)
-    if H.ndim == 1:
-        H = H[:, None, None]
-    elif H.ndim == 2:
-        H = H[:, :, None]
-    nf, l, m = H.shape
-    orders, nmax, (lo, hi), wc, dtp, theta = _orders_and_circle(f, orders, band, frac)
-    scale = np.sqrt(np.mean(np.abs(H) ** 2))
-    if not np.isfinite(scale) or scale == 0:
-        raise InputError("spectra are zero or not finite in the band", field="--band")
-    if generators is not None:
-        nmax = max(nmax, int(generators))
-        if f.size < 2 * (nmax + 1):
-            raise InputError(f"{f.size} frequency lines are too few for model order {nmax}", field="--max-order")
-    cR, cS, cT = _normal_blocks(theta, H / scale, nmax, weights)
-    p0 = nmax  # index of lag 0 in the generators
+    g = normal_blocks(f, H, orders, band, weights, frac, generators) if blocks is None else blocks
+    orders = _orders_within(orders, g)
+    (cR, cS, cT), (lo, hi), wc, dtp, p0 = g.c, g.band, g.wc, g.dtp, g.nmax   # p0: lag 0 in the generators
+    l, m = cS.shape[1:]
     out: dict[int, list[Pole]] = {}
     for n in progress(orders):
         j = np.arange(n + 1)
@@ -223,28 +278,22 @@ def lscf_poles(f: np.ndarray, H: np.ndarray, orders: Sequence[int] | np.ndarray,
 
 def lscf_poles_auto(f: np.ndarray, Hs: np.ndarray, orders: Sequence[int] | np.ndarray,
                     band: tuple[float, float] | None = None, beta: float = 0.0, frac: float = 0.8,
-                    generators: int | None = None) -> list[dict[int, list[Pole]]]:
+                    generators: int | None = None, blocks: NormalBlocks | None = None,
+                    columns: Sequence[int] | None = None) -> list[dict[int, list[Pole]]]:
     """:func:`lscf_poles` on each of ``nb`` single-output single-reference spectra ``Hs (nf, nb)`` at once.
 
     The same poles as ``[lscf_poles(f, Hs[:, b], ...) for b]`` (unit weights): the generators of
     all spectra come from one matrix product, ``R`` is shared, and every order's reduced normal
     equations, companion matrices and eigenvalues are solved as one batch (the per-point table).
-    ``generators``: as in :func:`lscf_poles`.
+    ``generators``: as in :func:`lscf_poles`. ``blocks``: the spectra's generators (:func:`auto_blocks`, computed
+    once for a growing maximum order; ``Hs``, ``band``, ``frac``, ``generators`` then unused), of which the spectra
+    ``columns`` (default all) are fitted.
     """
-    f = np.asarray(f, dtype=float)
-    Hs = np.asarray(Hs, dtype=complex).reshape(f.size, -1)
-    nf, nb = Hs.shape
-    orders, nmax, (lo, hi), wc, dtp, theta = _orders_and_circle(f, orders, band, frac)
-    if generators is not None:
-        nmax = max(nmax, int(generators))
-        if f.size < 2 * (nmax + 1):
-            raise InputError(f"{f.size} frequency lines are too few for model order {nmax}", field="--max-order")
-    scale = np.sqrt(np.mean(np.abs(Hs) ** 2, axis=0))
-    if not np.all(np.isfinite(scale)) or np.any(scale == 0):
-        raise InputError("spectra are zero or not finite in the band", field="--band")
-    Hn = Hs / scale
-    c = _toeplitz_sums(theta, np.concatenate([np.ones((nf, 1)), Hn, np.abs(Hn) ** 2], axis=1), nmax)
-    cR, cS, cT = c[:, 0], c[:, 1:1 + nb], c[:, 1 + nb:]
+    g = auto_blocks(f, Hs, orders, band, frac, generators) if blocks is None else blocks
+    cols = np.arange(g.c[1].shape[1]) if columns is None else np.asarray(columns, dtype=int)
+    cR, cS, cT = g.c[0], g.c[1][:, cols], g.c[2][:, cols]
+    orders = _orders_within(orders, g)
+    nmax, (lo, hi), wc, dtp, nb = g.nmax, g.band, g.wc, g.dtp, cols.size
     out: list[dict[int, list[Pole]]] = [{} for _ in range(nb)]
     for n in orders:
         j = np.arange(n + 1)
