@@ -50,7 +50,7 @@ def test_ssi_keeps_a_mode_in_the_lowest_2_percent_of_the_band():
     fn, Phi = shear_frame(2, 2.0)
     y = modal_record(fn, [0.02, 0.02], Phi, 256.0, 240.0, 0.2, "acceleration", 3)
     r = identify(y, 256.0, Options(band=None, lags="auto", window="auto", max_order="auto", estimator="ssi",
-                                   refs=(0, 1), blocks=0, per_point=False))
+                                   refs=(0, 1), blocks=0, per_point=False, decimate=False))   # the whole band
     f = np.array([m.f_hz for m in r.modes])
     assert np.all(np.min(np.abs(f[None, :] / fn[:, None] - 1), axis=1) < 1e-2), f
 

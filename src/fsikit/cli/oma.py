@@ -65,6 +65,10 @@ def register(sub) -> None:
     idf.add_argument("--blocks", type=int, default=4, help="independent blocks for the damping uncertainty")
     idf.add_argument("--block-rows", type=int, default=None, help="SSI block rows (default: automatic)")
     idf.add_argument("--no-refine", action="store_true", help="report the PolyMAX poles without refinement")
+    idf.add_argument("--no-decimate", action="store_true",
+                     help="analyse the record at its own fs (default, with automatic lags: a record sampled far "
+                          "above its content is analysed at fs / q, its Fourier lines below the new Nyquist "
+                          "frequency kept exactly)")
     idf.add_argument("--estimator", choices=("whittle", "halfspectrum", "polymax", "ssi"), default="whittle",
                      help="final f/damping: Whittle ML of the modal spectrum on the periodogram, "
                           "half-spectrum fit, PolyMAX with the window correction, or covariance-driven SSI")
@@ -161,7 +165,8 @@ def _options(args: argparse.Namespace, channels: int):
                    lags=_int_or_auto(args.lags, "--lags"), window=window,
                    max_order=_int_or_auto(args.max_order, "--max-order"), min_order=args.min_order,
                    refs=_refs(args.refs, channels), refine=not args.no_refine, blocks=args.blocks,
-                   estimator=args.estimator, block_rows=args.block_rows, response=args.response)
+                   estimator=args.estimator, block_rows=args.block_rows, response=args.response,
+                   decimate=not args.no_decimate)
 
 
 def _flagged(exc: InputError) -> InputError:
@@ -216,7 +221,8 @@ def _truth(path: Path | None) -> list:
 
 def _no_mode_warning(st, fs: float, auto_lags: bool) -> str:
     """Why an identification can come back empty, and what to try."""
-    where = (f"no mode found in {st.band[0]:g}-{st.band[1]:g} Hz with {st.lags} lags ({st.lags / fs:.3g} s), "
+    secs = st.lags * st.decimation / fs          # lags of the analysed record (fs / decimation)
+    where = (f"no mode found in {st.band[0]:g}-{st.band[1]:g} Hz with {st.lags} lags ({secs:.3g} s), "
              f"window {st.window}, orders up to {st.max_order}")
     if auto_lags:
         return where + ": no pole stabilised; widen --band or raise --max-order"

@@ -19,6 +19,13 @@ of a first coarse pass:
   (:func:`merge_passes`).
 * **orders** grow through :data:`ORDER_STEPS` until two consecutive maxima select the same
   modes (same count, frequencies within the stabilisation tolerance).
+* **decimation** (a record sampled far above its content: real records at 200-1000 Hz of modes below 20 Hz):
+  the content edge ``f_c`` is the highest frequency at which some channel's spectrum stands above its noise floor
+  (:func:`content_edge`); when ``fs / (2 q) >= DECIMATE_MARGIN f_c`` for an integer ``q >= 2`` the record is
+  analysed at ``fs / q`` (:func:`decimation`; :func:`fsikit.oma.spectra.decimate` keeps every Fourier line below
+  the new Nyquist frequency exactly, so the periodogram the final estimators fit is the record's own). Over a
+  band of which the modes fill a tenth, a low-order PolyMAX spends its poles on the noise (a 10-storey frame
+  at 200 Hz: no mode of the coarse passes), and SSI's poles crowd at ``z = 1``.
 * **block rows** (SSI) ``i = max(ceil((2 n_max + 2) / r), ceil(fs / f_min))`` with ``r`` the
   number of references: a state of ``2 n_max`` fits, and ``2 i`` lags span two periods of the
   lowest mode.
@@ -37,7 +44,7 @@ from fsikit.oma.spectra import LagWindow
 
 __all__ = ["Settings", "LAG_DECAYS", "WINDOW_FRACTION", "ORDER_STEPS", "coarse_lags", "lags_for", "window_for",
            "rows_for", "orders_agree",
-           "coarse_ladder", "distinct_poles", "merge_passes"]
+           "coarse_ladder", "distinct_poles", "merge_passes", "content_edge", "decimation", "DECIMATE_MARGIN"]
 
 LAG_DECAYS = 4.0          # lags span 4 decay times of the slowest mode
 WINDOW_FRACTION = 0.25    # the exponential window adds 25 % of the smallest decay rate
@@ -52,6 +59,9 @@ MAX_MISFIT = 8.0          # no pass reports a mode whose own lags are more than 
 MIN_LAGS = 64
 LADDER_WINDOWS = (0.01, 0.1)   # exp:P windows of every ladder rung
 LADDER_STEP = 2.0          # ratio of consecutive ladder lags
+DECIMATE_MARGIN = 2.0      # the decimated Nyquist frequency is at least this many times the content edge
+DECIMATE_MIN_SAMPLES = 4096   # a decimated record keeps at least this many samples
+FLOOR_SIGMAS = 8.0         # a line stands above the noise floor by more than 8 standard errors of the Welch average
 
 
 @dataclass(frozen=True)
@@ -68,12 +78,13 @@ class Settings:
     passes: tuple = ()    # further detection passes of faster-decaying modes: (lags, LagWindow, max_order)
     response: str = ""    # the Whittle estimator's residue phases: free or tied to a response, and why
     response_source: str = ""   # where the response came from: given, the record's declared units, or the likelihood
+    decimation: int = 1   # the record was analysed at fs / decimation (:func:`decimation`)
 
     def as_dict(self) -> dict:
         return {"band": list(self.band), "lags": self.lags, "window": str(self.window),
                 "max_order": self.max_order, "block_rows": self.block_rows, "window_decay_rate": self.beta,
                 "passes": [{"lags": L, "window": str(w), "max_order": n} for L, w, n in self.passes],
-                "response": self.response, "response_source": self.response_source,
+                "response": self.response, "response_source": self.response_source, "decimation": self.decimation,
                 "automatic": dict(self.chosen)}
 
 
@@ -174,3 +185,40 @@ def orders_agree(a: list, b: list, df: float) -> bool:
         return False
     fa, fb = np.sort([p.f_hz for p in a]), np.sort([p.f_hz for p in b])
     return bool(np.all(np.abs(fa - fb) <= df * fb))
+
+
+def content_edge(y: np.ndarray, fs: float) -> float:
+    """The record's content edge [Hz]: the highest frequency at which some channel's Welch spectrum (Hann segments
+    of about ``N / 32`` samples, half overlapping) stands above that channel's noise floor, on three neighbouring
+    lines. The floor is the channel's median level over ``fs/4 .. fs/2``; a line stands above it by
+    ``max(2, 1 + FLOOR_SIGMAS / sqrt(K))`` (``K`` segments: the relative standard error of the average is
+    ``1 / sqrt(K)``, so noise lines never reach it). A record whose upper half holds modes has its floor raised
+    by them and its edge near ``fs / 2``: nothing is cut from it."""
+    from scipy import signal
+
+    n = y.shape[1]
+    nper = int(min(4096, max(256, 2 ** int(math.floor(math.log2(max(n // 32, 2)))))))
+    nper = min(nper, n)
+    f, P = signal.welch(y, fs, nperseg=nper, axis=-1)
+    K = max(1, 2 * n // nper - 1)
+    upper = f >= fs / 4
+    floor = np.median(P[:, upper], axis=1, keepdims=True)
+    above = P > max(2.0, 1.0 + FLOOR_SIGMAS / math.sqrt(K)) * np.maximum(floor, 1e-300)
+    run = above[:, :-2] & above[:, 1:-1] & above[:, 2:]       # three neighbouring lines (a Hann peak spans four)
+    hit = np.flatnonzero(run.any(axis=0))
+    return float(f[hit[-1] + 2]) if hit.size else float(fs / 2)
+
+
+def decimation(y: np.ndarray, fs: float, band_hi: float | None = None) -> tuple[int, str]:
+    """``(q, rule)``: the integer decimation of the record ``y (channels, N)`` at ``fs`` [Hz] (1: none), with the
+    text of the rule. ``band_hi``: the upper edge [Hz] of a band the user gave (the content of interest), else the
+    :func:`content_edge`. ``q`` is the largest integer with ``fs / (2 q) >= DECIMATE_MARGIN x edge`` and at
+    least :data:`DECIMATE_MIN_SAMPLES` samples left."""
+    edge = float(band_hi) if band_hi is not None else content_edge(y, fs)
+    q = int(min(fs / (2 * DECIMATE_MARGIN * max(edge, 1e-300)), y.shape[1] // DECIMATE_MIN_SAMPLES))
+    if q < 2:
+        return 1, ""
+    what = f"the band's upper edge {edge:.4g} Hz" if band_hi is not None else (
+        f"the record's content ends near {edge:.4g} Hz (every channel's spectrum at its noise floor above)")
+    return q, (f"{what}: analysed at fs / {q} = {fs / q:.6g} Hz (Nyquist frequency >= {DECIMATE_MARGIN:g} x that; "
+               f"every Fourier line below it kept exactly)")

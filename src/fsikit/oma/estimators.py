@@ -13,9 +13,22 @@ from fsikit.oma.halfspectrum import refine_poles
 from fsikit.oma.options import Estimate, Work
 from fsikit.oma.whittle_estimator import AGREE, estimate_whittle, fit_significance, whittle_fit
 
-__all__ = ["ESTIMATE", "estimate_detector", "estimate_halfspectrum", "scaled_bound", "astray", "BANDWIDTH_RATIO"]
+__all__ = ["ESTIMATE", "estimate_detector", "estimate_halfspectrum", "scaled_bound", "astray", "BANDWIDTH_RATIO",
+           "uncertainty_law"]
 
 BANDWIDTH_RATIO = 2.0   # a likelihood peak this many times wider or narrower than the detector pole's is another
+
+
+def uncertainty_law(f_hz: float, zeta: float, duration: float) -> tuple[float, float]:
+    """``(f_std [Hz], zeta_std)`` of a lightly damped, well separated mode at ``f_hz`` with damping ``zeta`` from a
+    record of ``duration`` [s], by the uncertainty law of ambient modal identification (Au, MSSP 48, 2014, Eqs. for a
+    wide band and high signal-to-noise ratio): ``(std zeta / zeta)^2 = 1 / (2 pi zeta N_c)`` and ``(std f / f)^2 =
+    zeta / (2 pi N_c)``, ``N_c = f T`` cycles. A lower bound where the noise is not small: the standard error of a
+    mode whose own fit gave none (the frequency's is ``sqrt(sigma / T)``, as in
+    :func:`fsikit.oma.closemodes.separating_record`)."""
+    cycles = max(float(f_hz) * float(duration), 1e-300)
+    z = abs(float(zeta))
+    return float(f_hz) * float(np.sqrt(z / (2 * np.pi * cycles))), float(np.sqrt(z / (2 * np.pi * cycles)))
 
 
 def _pooled(r2: np.ndarray) -> float:

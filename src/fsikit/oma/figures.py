@@ -37,7 +37,8 @@ def identify_figures(rec, res, opts, model_modes=(), target=None) -> dict:
     ref = int(res.spectra.refs[0])
     y = rec.y[ref:ref + 1]
     st = res.settings
-    lags, window, band = (opts.lags, opts.window, opts.band) if st is None else (st.lags, st.window, st.band)
+    lags, window, band = (opts.lags, opts.window, opts.band) if st is None else (st.lags * st.decimation, st.window,
+                                                                                  st.band)    # lags of rec.fs
     f, Sp, S = spectra.correlogram(y, rec.fs, lags, window, [0], band)
     nper = min(lags, y.shape[1])
     fw, Pw = spectra.welch(y, rec.fs, nper, [0], band=band)

@@ -34,7 +34,7 @@ import numpy as np
 
 from fsikit.oma import auto, closemodes, polymax, shapes, spectra, ssi, whittle
 from fsikit.oma.detect import detector_poles, match_poles, model_orders, record_blocks, resolve_settings  # noqa: F401 (re-exported)
-from fsikit.oma.estimators import ESTIMATE
+from fsikit.oma.estimators import ESTIMATE, uncertainty_law
 from fsikit.oma.halfspectrum import refine_poles
 from fsikit.oma.options import ESTIMATORS, RESPONSES, Estimate, Options, Response, Work, check_options  # noqa: F401
 from fsikit.oma.whittle_estimator import (
@@ -146,10 +146,11 @@ def _block_std(blk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 MIN_DOF = 3        # a block std from fewer degrees of freedom is no std (the t-distribution has no variance)
 
 
-def _stds(est: Estimate, i: int, lam: complex, fb_std: float, zb_std: float, name: str):
+def _stds(est: Estimate, i: int, lam: complex, fb_std: float, zb_std: float, name: str, duration: float):
     """``(damping_std, f_std_hz, std_note)`` of mode ``i``: the estimator's Fisher error, else the block scatter
-    widened to the std of a t-distributed error with its degrees of freedom; NaN with the reason when the blocks
-    give fewer than :data:`MIN_DOF` degrees of freedom."""
+    widened to the std of a t-distributed error with its degrees of freedom; when the blocks give fewer than
+    :data:`MIN_DOF` degrees of freedom, the uncertainty law of the record's ``duration`` [s] and the mode's own
+    f and damping (:func:`fsikit.oma.estimators.uncertainty_law`), with the reason; NaN only without a damping."""
     fisher = bool(np.isfinite(est.s_std[i]) and est.ok[i])
     nu = int(np.isfinite(est.blocks[:, i]).sum()) - 1 if est.blocks.ndim == 2 else 0
     if fisher:
@@ -161,7 +162,12 @@ def _stds(est: Estimate, i: int, lam: complex, fb_std: float, zb_std: float, nam
         return float(zb_std * t), float(fb_std * t), f"block std only ({nu} dof, widened x {t:.2f})"
     why = ("record too short for the blocks" if est.blocks.shape[0] < 2 else
            f"the blocks give {max(nu, 0)} degree(s) of freedom, fewer than {MIN_DOF}")
-    return float("nan"), float("nan"), f"no std: {why}"
+    fc, zc = polymax.pole_to_modal(lam)
+    if not (np.isfinite(zc) and zc > 0):
+        return float("nan"), float("nan"), f"no std: {why}"
+    f_std, z_std = uncertainty_law(float(fc), float(zc), duration)
+    return z_std, f_std, (f"uncertainty law of a {duration:.4g} s record (Au 2014; no Fisher error of the estimator "
+                          f"and {why}): a lower bound where the noise is not small")
 
 
 def _modes(w: Work, est: Estimate, hs_damping: np.ndarray):
@@ -193,7 +199,7 @@ def _modes(w: Work, est: Estimate, hs_damping: np.ndarray):
         elif est.matrix is not None:
             note = ("all channels' periodogram matrix" if est.matrix[i] else
                     "its projection of the channels (the periodogram-matrix fit did not hold)")
-        z_std, f_std, std_note = _stds(est, i, lam[i], fb_std[i], zb_std[i], name)
+        z_std, f_std, std_note = _stds(est, i, lam[i], fb_std[i], zb_std[i], name, w.y.shape[1] / w.fs)
         modes.append(Mode(f_hz=float(fc), damping=float(zc), q=float(1 / (2 * zc)) if zc > 0 else float("inf"),
                           shape=shapes.real_shape(V[i]), shape_complex=V[i], lam=complex(lam[i]),
                           lam_windowed=complex(lam[i] - w.sp.beta), f_std_hz=f_std, damping_std=z_std,
@@ -397,7 +403,13 @@ def identify(y: np.ndarray, fs: float, opts: Options | None = None, progress=lam
     notes: list[str] = []
     stages = iter(progress(STAGES))
     next(stages, None)
+    q, rule = (auto.decimation(y, fs, None if opts.band is None else opts.band[1])
+               if opts.decimate and opts.lags == "auto" and opts.block_rows is None else (1, ""))
+    if q > 1:                    # every sample count below (lags, block rows) is one of the analysed record
+        y, fs = spectra.decimate(y, q, opts.workers), fs / q
     st, sp, stab, sel = resolve_settings(y, fs, opts, refs, notes)
+    if q > 1:
+        st = replace(st, decimation=q, chosen={"decimation": rule, **st.chosen})
     w = Work(y, fs, opts, st, sp, stab, sel, "ssi" if opts.estimator == "ssi" else "polymax")
     next(stages, None)
     w, est = _drop_insignificant(w, _estimate(w, progress), progress, notes)

@@ -78,6 +78,7 @@ class Options:
     matrix: bool = True            # Whittle: refine on all channels' periodogram matrix (tied phases, <= 12 ch)
     response_source: str = ""      # where ``response`` came from (e.g. the record's declared units), for settings
     clusters: bool = True          # check the detector's modes against covariance-SSI clusters (fsikit.oma.clusters)
+    decimate: bool = True          # with automatic lags and block rows: analyse an oversampled record at fs / q (auto)
 
 
 

@@ -39,7 +39,8 @@ import scipy.fft as sfft
 from fsikit.errors import InputError
 
 __all__ = ["LagWindow", "parse_window", "lag_window", "window_decay_rate", "correlations", "auto_correlations",
-           "check_record", "half_spectra", "full_spectra", "correlogram", "welch", "OutputSpectra", "output_spectra",
+           "check_record", "decimate", "half_spectra", "full_spectra", "correlogram", "welch", "OutputSpectra",
+           "output_spectra",
            "shares_transforms", "channel_transform", "SHARE_BYTES"]
 
 SHARE_BYTES = 64 * 2 ** 20      # records up to this size keep their transform while :func:`shares_transforms` runs
@@ -123,6 +124,23 @@ def lag_window(window: LagWindow, lags: int, fs: float) -> np.ndarray:
     if window.kind == "hann":
         return 0.5 * (1.0 + np.cos(np.pi * k / lags))
     return np.ones(lags)
+
+
+def decimate(y: np.ndarray, q: int, workers: int | None = None) -> np.ndarray:
+    """The record ``y (channels, N)`` at every ``q``-th sample of its band-limited version: the first ``M = N // q``
+    x ``q`` samples are transformed, the Fourier lines below the new Nyquist frequency ``fs / (2 q)`` kept and
+    transformed back on ``M`` samples (the Nyquist line, where it falls on the grid, halved into the real
+    signal). Every kept line is the original's divided by ``q``, so the periodogram ``|Y|^2 / (N fs)`` at those
+    frequencies is the record's own, exactly: an ideal anti-alias filter, where a time-domain filter would bend
+    the spectrum near the new Nyquist frequency."""
+    q = int(q)
+    if q <= 1:
+        return y
+    M = y.shape[-1] // q
+    Y = sfft.rfft(y[..., :M * q], axis=-1, workers=workers)[..., :M // 2 + 1] / q
+    if M % 2 == 0:
+        Y[..., -1] = Y[..., -1].real
+    return sfft.irfft(Y, M, axis=-1, workers=workers)
 
 
 def check_record(y: np.ndarray, lags: int | None = None) -> np.ndarray:
