@@ -58,9 +58,10 @@ def second_shape(y: np.ndarray, fs: float, lam: complex, halfwidth: float = 25.0
     return ratio, f2, u1, u2
 
 
-def _shapes_in_peak(y, fs: float, lam: complex, halfwidth: float, limits):
+def _shapes_in_peak(y, fs: float, lam: complex, halfwidth: float, limits, k: int = 2):
     """:func:`second_shape` and, second, the frequency [Hz] where the first eigenvalue peaks in the half-power band:
-    ``(ratio, f1, f2, u1, u2)``."""
+    ``(ratio, f1, f2, u1, u2)``; ``k > 2``: the ratio of the ``k``-th eigenvalue instead (a ``k``-th shape), its
+    line and eigenvector as ``f2``, ``u2``."""
     y = np.asarray(y, dtype=float)
     c, N = y.shape
     sig = abs(lam.real)
@@ -70,7 +71,7 @@ def _shapes_in_peak(y, fs: float, lam: complex, halfwidth: float, limits):
         lo, hi = max(lo, limits[0]), min(hi, limits[1])
     keep = np.arange(max(1, int(np.ceil(lo * N / fs))), min(N // 2, int(np.floor(hi * N / fs))) + 1)
     nan = (float("nan"), float("nan"), float("nan"), np.zeros(c), np.zeros(c))
-    if c < 2 or keep.size < 32:
+    if c < k or keep.size < 32:
         return nan
     f = keep * fs / N
     m = max(2, int(0.1 * sig / np.pi / (fs / N)))
@@ -78,13 +79,13 @@ def _shapes_in_peak(y, fs: float, lam: complex, halfwidth: float, limits):
     band = np.flatnonzero(np.abs(f - f0) < sig / np.pi)
     if band.size < 1:
         return nan
-    level = float(np.median(np.linalg.eigvalsh(_smoothed_matrix(Y, m, _level_rows(keep.size, m)))[:, -2]))
+    level = float(np.median(np.linalg.eigvalsh(_smoothed_matrix(Y, m, _level_rows(keep.size, m)))[:, -k]))
     S = _smoothed_matrix(Y, m, band)
     ev = np.linalg.eigvalsh(S)                  # the eigenvectors only at the line where they are used
-    ratio = float(np.mean(ev[:, -2]) / level) if level > 0 else float("inf")
-    i, i1 = int(np.argmax(ev[:, -2])), int(np.argmax(ev[:, -1]))
+    ratio = float(np.mean(ev[:, -k]) / level) if level > 0 else float("inf")
+    i, i1 = int(np.argmax(ev[:, -k])), int(np.argmax(ev[:, -1]))
     V = np.linalg.eigh(S[i])[1]
-    return ratio, float(f[band[i1]]), float(f[band[i]]), V[:, -1], V[:, -2]
+    return ratio, float(f[band[i1]]), float(f[band[i]]), V[:, -1], V[:, -k]
 
 
 SEPARATION_STDS = 3.0   # a pair is separated when its spacing is this many standard errors of the difference
@@ -295,12 +296,9 @@ def _tail_of(k: int, clusters: list[Cluster]) -> int | None:
     return None
 
 
-def _cluster_only(j: np.ndarray, clusters: list[Cluster], notes: list, y, fs: float, halfwidth: float,
-                  limits) -> list:
-    """The poles to add for the clusters ``j`` of a peak no detector pole is in (status :data:`ADDED`): not the tails
-    of a larger cluster (:func:`_tail_of`), one per shape (:func:`_distinct_shapes`), and two or more only where
-    their shapes are distinct and the periodogram matrix holds a second shape there (:func:`_rank_two`): a pair, as
-    in a detector's peak (status :data:`SPLIT`); else the largest."""
+def _without_tails(j: np.ndarray, clusters: list[Cluster], notes: list) -> np.ndarray:
+    """The clusters ``j`` of a peak that are not the tails of a larger one (:func:`_tail_of`), one per shape
+    (:func:`_distinct_shapes`); each tail left out is named in ``notes``."""
     own = []
     for k in j:
         q = _tail_of(int(k), clusters)
@@ -310,9 +308,18 @@ def _cluster_only(j: np.ndarray, clusters: list[Cluster], notes: list, y, fs: fl
         c, o = clusters[int(k)], clusters[q]
         notes.append(f"covariance-SSI cluster at {c.f_hz:.6g} Hz (damping {c.damping:.3g}) not taken as a mode: its "
                      f"shape is that of the mode at {o.f_hz:.6g} Hz beside it (a repeat of that mode's tails)")
-    if not own:
+    return _distinct_shapes(np.array(own, dtype=int), clusters) if own else np.zeros(0, dtype=int)
+
+
+def _cluster_only(j: np.ndarray, clusters: list[Cluster], notes: list, y, fs: float, halfwidth: float,
+                  limits) -> list:
+    """The poles to add for the clusters ``j`` of a peak no detector pole is in (status :data:`ADDED`): not the tails
+    of a larger cluster (:func:`_tail_of`), one per shape (:func:`_distinct_shapes`), and two or more only where
+    their shapes are distinct and the periodogram matrix holds a second shape there (:func:`_rank_two`): a pair, as
+    in a detector's peak (status :data:`SPLIT`); else the largest."""
+    j = _without_tails(j, clusters, notes)
+    if not j.size:
         return []
-    j = _distinct_shapes(np.array(own, dtype=int), clusters)
     V = np.array([clusters[k].shape for k in j]).T
     lam = np.array([clusters[k].lam for k in j])
     if j.size < 2:
@@ -338,6 +345,9 @@ def reconcile(sel: list, clusters: list[Cluster], notes: list, y=None, fs: float
     * as many detector poles as clusters: the detector's poles (the detector sees the modes);
     * more detector poles than clusters of distinct shapes: the detector pole nearest each cluster, the others
       dropped with the reason in ``notes`` (one shape in a peak is one mode: a split of its resonance);
+    * the clusters of a peak are first rid of the tails of a larger cluster (:func:`_tail_of`: a 10-storey frame's
+      13.23 Hz mode at 2 %, 600 s, gave clusters at 13.21 Hz, 0.9 %, and 13.39 Hz, 1.9 %, with its shape, MAC 0.93
+      to each other: three "modes" in its peak with the 12.79 Hz one);
     * a peak holding more clusters of distinct shapes than detector poles, or two or more clusters with distinct
       shapes (MAC < 0.9), where the record's periodogram matrix holds a second shape (:func:`second_shape`, when
       ``y`` is given): the clusters (a close pair the detector merged: two shapes are two modes; one shape in one
@@ -376,7 +386,7 @@ def reconcile(sel: list, clusters: list[Cluster], notes: list, y=None, fs: float
         if i.size == 0:
             out += _cluster_only(j, clusters, notes, y, fs, halfwidth, limits)
             continue
-        j = _distinct_shapes(j, clusters)
+        j = _without_tails(j, clusters, notes)
         V = np.array([clusters[k].shape for k in j]).T
         distinct = j.size >= 2 and float(np.min(mac_matrix(V, V))) < DISTINCT
         pair = (j.size > i.size or distinct) and (y is None or _rank_two(y, fs, lam_s[i], halfwidth, limits))
