@@ -112,17 +112,18 @@ def _cluster(f, z, shape):
 
 def test_reconcile_two_shapes_are_two_modes_one_shape_is_one():
     """Peak by peak: a merged pair (one detector pole, two clusters of distinct shapes) becomes the two clusters; two
-    detector poles in a peak of one shape become one; a pole no cluster confirms is dropped with its reason; an
-    isolated mode seen by both keeps the detector's pole unchanged."""
-    from fsikit.oma.closemodes import SPLIT, reconcile
+    detector poles in a peak of one shape become one; a pole no cluster confirms is kept as unconfirmed (the
+    identification keeps it only if the likelihood needs it); an isolated mode seen by both keeps the detector's
+    pole unchanged."""
+    from fsikit.oma.closemodes import SPLIT, UNCONFIRMED, reconcile
     a, b, c = np.eye(3)
     sel = [_pole(5.0, 0.01), _pole(10.05, 0.015), _pole(15.0, 0.01), _pole(15.2, 0.01), _pole(22.0, 0.01)]
     cl = [_cluster(5.001, 0.011, a), _cluster(10.0, 0.01, b), _cluster(10.1, 0.02, c), _cluster(15.01, 0.01, a)]
     notes: list[str] = []
     out = reconcile(sel, cl, notes)
-    assert [round(p.f_hz, 3) for p in out] == [5.0, 10.0, 10.1, 15.0]
-    assert out[0] is sel[0] and out[1].status == out[2].status == SPLIT
-    assert any("15.2 Hz" in n for n in notes) and any("22 Hz" in n and "dropped" in n for n in notes)
+    assert [round(p.f_hz, 3) for p in out] == [5.0, 10.0, 10.1, 15.0, 22.0]
+    assert out[0] is sel[0] and out[1].status == out[2].status == SPLIT and out[4].status == UNCONFIRMED
+    assert any("15.2 Hz" in n for n in notes) and not any("22 Hz" in n for n in notes)
 
 
 def test_reconcile_keeps_the_detector_where_the_clusters_see_too_little():

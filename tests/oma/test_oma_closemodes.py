@@ -159,3 +159,25 @@ def test_unseparated_pair_warning_gives_a_longer_record_for_a_closer_pair():
         assert len(flagged) == 1, df
         need.append(float(re.search(r"longer than the ([0-9.e+]+) s they need", flagged[0][1]).group(1)))
     assert need[1] > need[0] > 0          # measured 30 s and 207 s: 1200 s are enough, the references are not
+
+
+@pytest.mark.parametrize("seed", [5, 7])
+def test_240_s_lightly_damped_frame_keeps_every_mode_the_clusters_miss(seed):
+    """A steel-frame-like record (8 modes 1.6-19.3 Hz at 0.15-0.25 %, 240 s at 100 Hz, 10 channels, acceleration,
+    exact discretisation, 10 % noise): all 8 modes within 0.2 % in f and none spurious. The covariance-SSI clusters
+    miss one lightly damped mode of such a record now and then (seed 7: 15.69 Hz); the detector's pole is then kept
+    when the likelihood needs it (closemodes.UNCONFIRMED), where it used to be dropped."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from exact_records import exact_record
+
+    fn, phi = shear_frame(10, 1.6)
+    fn, phi = fn[:8], phi[:8]
+    y = exact_record(fn, np.linspace(0.0015, 0.0025, 8), phi, 100.0, 240.0, 0.1, "acceleration", seed)
+    res = identify(y, 100.0, Options(band=None, lags="auto", window="auto", max_order="auto", per_point=False,
+                                     blocks=0, response="acceleration"))
+    f = np.sort([m.f_hz for m in res.modes])
+    assert f.size == fn.size, f
+    assert np.all(np.abs(f / fn - 1) < 2e-3), f

@@ -16,6 +16,8 @@ silent merge.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
@@ -23,7 +25,7 @@ from fsikit.oma import polymax, whittle
 from fsikit.oma.clusters import MAC_STABLE, Cluster, mac_matrix
 
 __all__ = ["RANK_RATIO", "second_shape", "unresolved_pairs", "reconcile", "peak_groups", "ADDED", "SPLIT",
-           "FROM_CLUSTERS", "EXPLAINED", "unconfirmed_clusters", "SEPARATION_STDS",
+           "FROM_CLUSTERS", "UNCONFIRMED", "DOUBTFUL", "EXPLAINED", "unconfirmed_clusters", "SEPARATION_STDS",
            "separating_record", "rank_ratio_below", "BOUND_CHANNELS"]
 
 RANK_RATIO = 8.0
@@ -232,17 +234,20 @@ def peak_groups(lam_a: np.ndarray, lam_b: np.ndarray) -> list[tuple[np.ndarray, 
 ADDED = "c"     # Pole.status of a cluster the detector did not see (it must prove significant to stay)
 SPLIT = "p"     # Pole.status of a cluster of a peak the detector merged (a close pair)
 FROM_CLUSTERS = (ADDED, SPLIT)   # poles whose shape is the cluster's (all channels as references)
+UNCONFIRMED = "u"   # Pole.status of a detector pole no cluster is near (it must prove significant to stay)
+DOUBTFUL = (ADDED, UNCONFIRMED)  # poles the clusters and the detector do not both see: tested at their pole
 
 
 def unconfirmed_clusters(lam_fit: np.ndarray, lam_cl: np.ndarray, added: np.ndarray) -> list[str]:
-    """Why the fit of each cluster-only pole (``added``, status :data:`ADDED`) does not confirm its cluster, ``""``
-    where it does. ``lam_fit`` [rad/s] are the estimator's poles, ``lam_cl`` the detector's (the cluster's for an
-    added pole). A cluster-only pole claims a mode at the cluster's pole; the likelihood confirms it only where its
-    fitted pole stays in that peak (``|lam_fit - lam_cl| < 2 max(sigma)``, the peak of :func:`peak_groups`) and
-    shares no peak with another pole. A fit that leaves the peak found no mode where the cluster had one (a 240 s
-    record's 7.02 Hz cluster fitted at 6.45 Hz, 8.6 decay rates away); a fit that joins another mode's peak is a
-    split of that mode with no evidence of a second shape (a 60 %-noise frame's 4.62 Hz cluster fitted at
-    4.702 Hz beside the 4.730 Hz mode), which :func:`reconcile` would only have accepted with the rank-two test."""
+    """Why the fit of each cluster-only pole (``added``, status :data:`ADDED`; also the detector's poles no cluster
+    confirms, :data:`UNCONFIRMED`) does not confirm its cluster (or detector pole), ``""`` where it does.
+    ``lam_fit`` [rad/s] are the estimator's poles, ``lam_cl`` the detector's (the cluster's for an added pole).
+    A cluster-only pole claims a mode at the cluster's pole; the likelihood confirms it only where its fitted pole
+    stays in that peak (``|lam_fit - lam_cl| < 2 max(sigma)``, the peak of :func:`peak_groups`) and shares no peak
+    with another pole. A fit that leaves the peak found no mode where the cluster had one (a 240 s record's 7.02 Hz
+    cluster fitted at 6.45 Hz, 8.6 decay rates away); a fit that joins another mode's peak is a split of that mode
+    with no evidence of a second shape (a 60 %-noise frame's 4.62 Hz cluster fitted at 4.702 Hz beside the
+    4.730 Hz mode), which :func:`reconcile` would only have accepted with the rank-two test."""
     lam_fit, lam_cl = np.asarray(lam_fit, dtype=complex), np.asarray(lam_cl, dtype=complex)
     sig = np.abs(lam_fit.real)
     near = np.abs(lam_fit[:, None] - lam_fit[None, :]) < 2 * np.maximum(sig[:, None], sig[None, :])
@@ -253,7 +258,7 @@ def unconfirmed_clusters(lam_fit: np.ndarray, lam_cl: np.ndarray, added: np.ndar
         if not added[r]:
             out.append("")
         elif abs(lam_fit[r] - lam_cl[r]) >= 2 * max(sig[r], abs(lam_cl[r].real)):
-            out.append(f"its fit left the cluster's peak ({f0:.6g} -> {f:.6g} Hz): no mode where the clusters have one")
+            out.append(f"its fit left its peak ({f0:.6g} -> {f:.6g} Hz): no mode where one was claimed")
         elif near[r].any():
             g = lam_fit[int(np.flatnonzero(near[r])[0])].imag / (2 * np.pi)
             out.append(f"its fit ({f:.6g} Hz) shares the peak of the pole at {g:.6g} Hz: a split of that mode, with no "
@@ -357,11 +362,13 @@ def reconcile(sel: list, clusters: list[Cluster], notes: list, y=None, fs: float
       it stays only if the likelihood finds it significant at its pole and its fit stays in its peak
       (``fsikit.oma.identify``, :func:`unconfirmed_clusters`); not where its shape is that of a larger cluster beside
       it (:func:`_tail_of`), and one per peak unless two distinct shapes make a pair (:func:`_cluster_only`);
-    * a detector pole that no cluster confirms: dropped, with the reason in ``notes`` (no mode stable over the
-      orders with a consistent shape there: a noise or near-Nyquist pole; a mode needs stability across orders, a
-      consistent shape and significance). Measured cost: a 60 %-noise frame's 4.5 % mode at 3.68 Hz (fs 12 Hz,
-      peak/noise 7.7) had no cluster on one record of ten; letting such a pole stay when significant instead kept
-      an SSI pole at 5.52 Hz, 0.7 %, for a 4.5 % mode at 5.39 Hz near Nyquist (``--estimator ssi``).
+    * a detector pole that no cluster confirms: status :data:`UNCONFIRMED`, tested as a cluster-only pole is (it
+      stays only if significant at its pole, its fit stays in its peak and, near Nyquist, the likelihood puts it
+      where the detector does: ``fsikit.oma.identify``). The detector's poles are stable over its orders; the
+      clusters miss lightly damped modes of short records (240 s of 0.15-0.25 % modes: one of eight modes dropped
+      on two records of five, 7.83 and 15.69 Hz, both significant). Dropping them all instead had been chosen for
+      an SSI pole at 5.52 Hz, 0.7 %, for a 4.5 % mode at 5.39 Hz near Nyquist (``--estimator ssi``), which
+      :func:`fsikit.oma.estimators.astray` now drops.
 
     With no cluster at all, or clusters confirming fewer than half of the detector's poles (a record the cluster
     pass does not suit: too short, a mode too light for its lags), the selection is kept, with a note."""
@@ -377,11 +384,8 @@ def reconcile(sel: list, clusters: list[Cluster], notes: list, y=None, fs: float
                      f"the detector's selection is kept unchecked (close pairs and spurious poles not looked for)")
         return list(sel)
     for i, j in groups:
-        if j.size == 0:
-            for k in i:
-                p = sel[k]
-                notes.append(f"pole at {p.f_hz:.6g} Hz (damping {p.damping:.3g}) dropped: no mode of the "
-                             f"covariance-SSI clusters there (none stable over the orders with a consistent shape)")
+        if j.size == 0:              # a claim of the detector alone: it stays only if the likelihood needs it
+            out += [replace(sel[k], status=UNCONFIRMED) for k in i]
             continue
         if i.size == 0:
             out += _cluster_only(j, clusters, notes, y, fs, halfwidth, limits)

@@ -346,6 +346,8 @@ def _drop_insignificant(w: Work, est: Estimate, progress, dropped: list) -> tupl
     models both, can vouch for a mode: drop the broadest such pole, refit, test again (on the whole record: the
     Whittle blocks are added once, to the final estimate). ``dropped`` receives a reason for every pole dropped.
 
+    A detector pole no cluster confirms (:data:`fsikit.oma.closemodes.UNCONFIRMED`) is tested as a cluster-only pole
+    is, and goes near Nyquist (SSI put a 4.5 % mode at 5.39 Hz, 0.9 x Nyquist, at 5.52 Hz, 1.3 %, on a 12 Hz record).
     A cluster-only pole (:data:`fsikit.oma.closemodes.ADDED`) is a claim beyond the detector's modes, which are the
     null hypothesis: it is tested at its cluster's pole (:func:`_cluster_lr`), it goes when its fit does not stay
     in its own peak (:func:`fsikit.oma.closemodes.unconfirmed_clusters`), and the cluster-only poles are screened
@@ -354,22 +356,26 @@ def _drop_insignificant(w: Work, est: Estimate, progress, dropped: list) -> tupl
     while est.lr is not None and w.sel:
         lam_d = detector_poles(w)
         lam_t = np.where(est.ok, est.lam, lam_d)
-        added = np.array([p.status == closemodes.ADDED for p in w.sel], dtype=bool)
+        added = np.array([p.status in closemodes.DOUBTFUL for p in w.sel], dtype=bool)
+        alone = np.array([p.status == closemodes.UNCONFIRMED for p in w.sel], dtype=bool)
         lam_s = np.where(added, lam_d, lam_t)
         sig, margin = significant(lam_s, _cluster_lr(w, est, added), w.st.band, w.y.shape[1] / w.fs)
         nyq, pair = whittle.near_nyquist(lam_s, w.fs), shares_peak(lam_d)
         left = closemodes.unconfirmed_clusters(lam_t, lam_d, added)
         off = est.astray if est.astray is not None else np.zeros(lam_t.size, dtype=bool)
-        keep = ((sig & ~off) | ~screened(w, lam_t)) & ~np.array([bool(x) for x in left], dtype=bool)
+        keep = ((sig & ~off) | ~screened(w, lam_t)) & ~np.array([bool(x) for x in left], dtype=bool) & ~(alone & nyq)
         if keep.all():
             break
         cand = ~keep & added if (~keep & added).any() else ~keep
         i = int(np.argmax(np.where(cand, -lam_s.real, -np.inf)))
         f, z = polymax.pole_to_modal(lam_s[i])
-        why = ("near the Nyquist frequency" if nyq[i] else "sharing its peak with another pole" if pair[i] else
-               "found by the SSI clusters only")
+        only = ("confirmed by no mode of the covariance-SSI clusters (none stable over the orders with a consistent "
+                "shape there)" if alone[i] else "found by the SSI clusters only")
+        why = ("near the Nyquist frequency" if nyq[i] else "sharing its peak with another pole" if pair[i] else only)
         dropped.append(f"pole at {f:.6g} Hz (damping {z:.3g}) dropped: " + (
-            f"found by the SSI clusters only and {left[i]}" if left[i] else
+            f"{only} and {left[i]}" if left[i] else
+            f"{only}, near the Nyquist frequency, where the detector's model of the sampled record does not hold"
+            if alone[i] and nyq[i] else
             "near the Nyquist frequency, where the detector's model of the sampled record does not hold, and the "
             f"likelihood of the record's spectrum puts that mode elsewhere (more than {AGREE:g} standard errors "
             "away); the default estimator (whittle) fits it" if off[i] and sig[i] else

@@ -273,7 +273,7 @@ def screened(w: Work, lam: np.ndarray, cluster_only: bool = True) -> np.ndarray:
     pole) and the cluster-only ones (:data:`fsikit.oma.closemodes.ADDED`; ``cluster_only=False``: not these, which
     are tested at their cluster's pole)."""
     lam_d = detector_poles(w)
-    added = np.array([p.status == closemodes.ADDED for p in w.sel], dtype=bool)
+    added = np.array([p.status in closemodes.DOUBTFUL for p in w.sel], dtype=bool)
     out = shares_peak(lam_d) | whittle.near_nyquist(np.where(added, lam_d, lam), w.fs) | added
     return out if cluster_only else out & ~added
 
