@@ -28,11 +28,12 @@ the detector's value and says so (``Mode.estimator``, ``Mode.note``).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from fsikit.oma import auto, closemodes, polymax, shapes, spectra, ssi, whittle
+from fsikit.oma import auto, closemodes, harmonics, polymax, shapes, spectra, ssi, whittle
 from fsikit.oma.detect import detector_poles, match_poles, model_orders, record_blocks, resolve_settings  # noqa: F401 (re-exported)
 from fsikit.oma.estimators import ESTIMATE, uncertainty_law
 from fsikit.oma.halfspectrum import refine_poles
@@ -364,11 +365,21 @@ def _drop_insignificant(w: Work, est: Estimate, progress, dropped: list) -> tupl
         left = closemodes.unconfirmed_clusters(lam_t, lam_d, added)
         off = est.astray if est.astray is not None else np.zeros(lam_t.size, dtype=bool)
         keep = ((sig & ~off) | ~screened(w, lam_t)) & ~np.array([bool(x) for x in left], dtype=bool) & ~(alone & nyq)
+        env = harmonics.harmonics(w.y, w.fs, lam_t, w.opts.workers)
+        known = np.array([p.status == harmonics.HARMONIC for p in w.sel], dtype=bool)
+        harm = np.array([c < harmonics.HARMONIC_CV2 and q < harmonics.HARMONIC_P for c, q in env], dtype=bool) & ~known
+        keep = (keep & ~harm) | known
         if keep.all():
             break
         cand = ~keep & added if (~keep & added).any() else ~keep
         i = int(np.argmax(np.where(cand, -lam_s.real, -np.inf)))
         f, z = polymax.pole_to_modal(lam_s[i])
+        if harm[i]:                  # kept in the model (its lines are the record's), not reported as a mode
+            dropped.append(f"pole at {f:.6g} Hz (damping {z:.3g}) not reported: a harmonic of the loads (a sinusoid: "
+                           f"its band's envelope is constant, var/mean^2 of |x|^2 = {env[i][0]:.2g} against about 1 "
+                           f"for a mode, probability {env[i][1]:.1g} for a mode of its width; fsikit.oma.harmonics)")
+            w = replace(w, sel=[replace(p, status=harmonics.HARMONIC) if j == i else p for j, p in enumerate(w.sel)])
+            continue
         only = ("confirmed by no mode of the covariance-SSI clusters (none stable over the orders with a consistent "
                 "shape there)" if alone[i] else "found by the SSI clusters only")
         why = ("near the Nyquist frequency" if nyq[i] else "sharing its peak with another pole" if pair[i] else only)
@@ -384,6 +395,21 @@ def _drop_insignificant(w: Work, est: Estimate, progress, dropped: list) -> tupl
         w = replace(w, sel=[p for j, p in enumerate(w.sel) if j != i])
         est = _estimate(w, progress)
     return w, add_blocks(w, est, progress)
+
+
+def _harmonic_lags(notes: list[str], f_harm: list[float]) -> list[str]:
+    """The short-record warning of the automatic lags, when the pole it names is a harmonic (``f_harm`` [Hz]):
+    said so (the lags were chosen for that pole's decay; a harmonic has none)."""
+    if not f_harm:
+        return notes
+    out = []
+    for text in notes:
+        m = re.search(r"short for the mode at ([0-9.eE+-]+) Hz", text)
+        if m and any(abs(float(m.group(1)) / fh - 1) < 5e-3 for fh in f_harm):
+            text = (text.replace("short for the mode at", "short for the pole at", 1) + "; that pole is a harmonic of "
+                    "the loads (below), not a mode: give --lags for the modes")
+        out.append(text)
+    return out
 
 
 def _estimate(w: Work, progress) -> Estimate:
@@ -419,11 +445,14 @@ def identify(y: np.ndarray, fs: float, opts: Options | None = None, progress=lam
     w = Work(y, fs, opts, st, sp, stab, sel, "ssi" if opts.estimator == "ssi" else "polymax")
     next(stages, None)
     w, est = _drop_insignificant(w, _estimate(w, progress), progress, notes)
+    notes = _harmonic_lags(notes, [p.f_hz for p in w.sel if p.status == harmonics.HARMONIC])
     notes += list(est.pair_notes)
     sel = w.sel
     next(stages, None)
     hs = polymax.pole_to_modal(est.lam)[1] if opts.estimator == "halfspectrum" else np.full(len(sel), np.nan)
     modes, lam = _modes(w, est, hs)
+    real = np.array([p.status != harmonics.HARMONIC for p in w.sel], dtype=bool)    # harmonics: model terms only
+    modes, lam = [m for m, r in zip(modes, real) if r], lam[real]
     shp = np.array([m.shape for m in modes]).reshape(len(modes), y.shape[0])
     for r, text in closemodes.unresolved_pairs(y, fs, lam, opts.halfwidth, st.band, shp):
         notes.append(text)
@@ -434,7 +463,7 @@ def identify(y: np.ndarray, fs: float, opts: Options | None = None, progress=lam
     points = per_point(w, lam, progress) if opts.per_point else []
     for _ in stages:
         pass
-    blk_z = polymax.pole_to_modal(est.blocks)[1] if sel else np.zeros((len(record_blocks(w)), 0))
+    blk_z = polymax.pole_to_modal(est.blocks)[1][:, real] if sel else np.zeros((len(record_blocks(w)), 0))
     source = opts.response_source or ("the likeliest of displacement, velocity and acceleration (no unit declared)"
                                       if opts.response == "auto" else f"given ({opts.response})")
     st = replace(st, response=est.response, response_source=source)
