@@ -4,7 +4,8 @@ Run from the project root:  python benchmarks/bench_oma.py [--duration 60] [--se
 [--close]
 
 ``--close`` (issue 21): CPU seconds of the whole ``fsikit oma identify RECORD --json`` (defaults and ``--refs all``)
-on two close pairs (6 channels x 120,000 samples) and a 10-storey frame (10 channels x 120,000 samples), beside
+on two close pairs (6 channels x 120,000 samples), a 10-storey frame and an oversampled lightly damped
+steel-frame-like record (10 channels x 120,000 samples each), beside
 pyOMA-2 SSI-cov (with its automatic pick at the model frequencies) on the same records, and a summary of the CPU
 seconds against the speed targets (defaults <= 8 s, ``--refs all`` <= 24 s). ``--no-peers`` skips pyOMA-2.
 
@@ -247,6 +248,11 @@ def _close_records():
     z10 = np.full(10, 0.02)
     out.append(("10-storey shear frame: 10 ch x 120000 @ 100 Hz, 2 %, acceleration + 10 % noise",
                 modal_record(f10, z10, p10, 100.0, 1200.0, 0.1, "acceleration", 1), 100.0, f10, z10, "m/s^2"))
+    f8, p8 = shear_frame(10, 1.6)
+    z8 = np.linspace(0.0015, 0.0025, 8)
+    out.append(("steel-frame-like, 8 modes 1.6-19.3 Hz at 0.15-0.25 %: 10 ch x 120000 = 240 s @ 500 Hz, acceleration "
+                "+ 10 % noise (exact discretisation; analysed at fs / 4)",
+                exact_record(f8[:8], z8, p8[:8], 500.0, 240.0, 0.1, "acceleration", 3), 500.0, f8[:8], z8, "m/s^2"))
     return out
 
 
