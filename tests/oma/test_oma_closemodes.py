@@ -76,7 +76,7 @@ def test_240_s_record_of_lightly_damped_modes_answers_with_a_warning():
 @pytest.mark.slow
 def test_240_s_records_over_seeds_std_covers_the_error():
     """Ten seeds: every record answers with the warning, 2/3 of the 30 modes or more are found within 0.5 % in f,
-    and the damping std covers the error: RMS of error / std <= 1.5 (measured: 30 of 30 modes, RMS 1.10 over the 30,
+    and the damping std covers the error: RMS of error / std <= 1.5 (measured: 30 of 30 modes, RMS 1.06 over the 30,
     4 of the 1.5 Hz mode's stds from the uncertainty law where its Whittle fit failed and the record holds no blocks;
     the detector alone, Options(clusters=False), 26 of 30)."""
     z, found = [], 0

@@ -43,6 +43,7 @@ from fsikit.oma.whittle_estimator import (
     add_blocks,
     estimate_whittle,
     fit_significance,
+    leakage_corrected,
     record_lines,
     screened,
     shares_peak,
@@ -176,7 +177,8 @@ def _modes(w: Work, est: Estimate, hs_damping: np.ndarray):
     split = np.array([p.status == closemodes.SPLIT for p in w.sel], dtype=bool)
     joint_pair = split & (est.pair if est.pair is not None else False)     # the pair's joint fit held (pairfit)
     split &= ~joint_pair
-    lam = np.where(est.ok & ~split, est.lam, lam_det)
+    own = est.ok & ~split & (w.opts.estimator == "whittle")     # fitted to the whole record's periodogram
+    lam = np.where(own, leakage_corrected(est.lam, w.y.shape[1] / w.fs), np.where(est.ok & ~split, est.lam, lam_det))
     V = (shapes.shapes_from_residues(shapes.lsfd_residues(w.sp.f, w.sp.half, lam - w.sp.beta)[0]) if lam.size
          else np.zeros((0, w.y.shape[0])))
     for i, p in enumerate(w.sel):     # a close pair's shapes: the SSI cluster's (every channel a reference)
@@ -306,6 +308,7 @@ def per_point(w: Work, lam: np.ndarray, progress=lambda x: x) -> list[PointEstim
         fk, Y = record_lines(w.y, w.fs, lam, w.opts.halfwidth, w.st.band, w.opts.workers)
         lp, sp_std, _, okp = whittle.whittle_poles(fk, np.abs(Y) ** 2, lam, w.fs, w.opts.halfwidth, w.st.band,
                                                    bin_fraction=POINT_BIN_FRACTION)
+        lp = leakage_corrected(lp, w.y.shape[1] / w.fs)
     points = []
     for ch in progress(range(w.y.shape[0])):
         own = np.array([q.lam_c for q in sel_pts[ch]], dtype=complex)
