@@ -99,6 +99,8 @@ def test_a_wandering_12_hz_harmonic_on_a_steel_frame_record_is_no_mode():
     f = np.sort([m.f_hz for m in r.modes])
     assert f.size == fn.size and np.all(np.abs(f / fn - 1) < 2e-3), f
     assert any("harmonic of the loads" in w and "12.0" in w for w in r.warnings)
+    if r.settings.lags_pole_hz is not None and abs(r.settings.lags_pole_hz / 12.0 - 1) < 5e-3:
+        assert any("automatic lags" in w and "harmonic" in w for w in r.warnings)   # the lags it set are named
     z, z0 = ({round(m.f_hz, 1): m.damping for m in res.modes} for res in (r, r0))
     assert abs(z[13.3] - z0[13.3]) < 0.2 * z0[13.3]
     assert not any("harmonic" in w for w in r0.warnings)

@@ -79,6 +79,7 @@ class Settings:
     response: str = ""    # the Whittle estimator's residue phases: free or tied to a response, and why
     response_source: str = ""   # where the response came from: given, the record's declared units, or the likelihood
     decimation: int = 1   # the record was analysed at fs / decimation (:func:`decimation`)
+    lags_pole_hz: float | None = None   # the coarse pole whose decay set the automatic lags (None: lags given)
 
     def as_dict(self) -> dict:
         return {"band": list(self.band), "lags": self.lags, "window": str(self.window),

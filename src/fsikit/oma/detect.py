@@ -202,13 +202,14 @@ def resolve_settings(y, fs, opts: Options, refs, notes: list | None = None):
     if opts.band is None:
         chosen["band"] = "0 .. fs/2 (no band given)"
     lags, window, f_min = opts.lags, opts.window, max(band[0], fs / n)
-    passes, sels = (), []
+    passes, sels, lags_pole = (), [], None
     if lags == "auto" or window == "auto":
         passes, sels, lam0 = _coarse(y, fs, opts, band, refs)
         sig, f0 = np.abs(lam0.real), polymax.pole_to_modal(lam0)[0]
         f_min = max(f_min, float(f0.min()) / 2)
         if lags == "auto":
             lags, short = auto.lags_for(sig, f0, fs, n)
+            lags_pole = float(f0[np.argmin(sig)])
             if short and notes is not None:
                 notes.append(short)
             chosen["lags"] = (f"{auto.LAG_DECAYS:g} fs / sigma_min (sigma_min = {sig.min():.4g} 1/s, the mode at "
@@ -235,7 +236,7 @@ def resolve_settings(y, fs, opts: Options, refs, notes: list | None = None):
         chosen["block_rows"] = "max((2 max_order + 2) / refs, fs / f_min)"
     assert isinstance(window, spectra.LagWindow)          # "auto" was resolved above
     st = auto.Settings((float(band[0]), float(band[1])), int(lags), window, int(nmax), rows, sp.beta, chosen,
-                       tuple(passes))
+                       tuple(passes), lags_pole_hz=lags_pole)
     return st, sp, stab, sel
 
 

@@ -28,7 +28,6 @@ the detector's value and says so (``Mode.estimator``, ``Mode.note``).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -400,19 +399,14 @@ def _drop_insignificant(w: Work, est: Estimate, progress, dropped: list) -> tupl
     return w, add_blocks(w, est, progress)
 
 
-def _harmonic_lags(notes: list[str], f_harm: list[float]) -> list[str]:
-    """The short-record warning of the automatic lags, when the pole it names is a harmonic (``f_harm`` [Hz]):
-    said so (the lags were chosen for that pole's decay; a harmonic has none)."""
-    if not f_harm:
-        return notes
-    out = []
-    for text in notes:
-        m = re.search(r"short for the mode at ([0-9.eE+-]+) Hz", text)
-        if m and any(abs(float(m.group(1)) / fh - 1) < 5e-3 for fh in f_harm):
-            text = (text.replace("short for the mode at", "short for the pole at", 1) + "; that pole is a harmonic of "
-                    "the loads (below), not a mode: give --lags for the modes")
-        out.append(text)
-    return out
+def _harmonic_lags(st: auto.Settings, f_harm: list[float]) -> list[str]:
+    """A warning when the pole whose decay set the automatic lags (``st.lags_pole_hz``) is a harmonic (``f_harm``
+    [Hz]): the lags were chosen for a decay a harmonic does not have."""
+    f0 = st.lags_pole_hz
+    if f0 is None or not any(abs(f0 / fh - 1) < 5e-3 for fh in f_harm):
+        return []
+    return [f"the automatic lags ({st.lags}) were set by the pole at {f0:.4g} Hz, a harmonic of the loads, not a "
+            "mode: give --lags for the modes"]
 
 
 def _estimate(w: Work, progress) -> Estimate:
@@ -448,7 +442,7 @@ def identify(y: np.ndarray, fs: float, opts: Options | None = None, progress=lam
     w = Work(y, fs, opts, st, sp, stab, sel, "ssi" if opts.estimator == "ssi" else "polymax")
     next(stages, None)
     w, est = _drop_insignificant(w, _estimate(w, progress), progress, notes)
-    notes = _harmonic_lags(notes, [p.f_hz for p in w.sel if p.status == harmonics.HARMONIC])
+    notes += _harmonic_lags(st, [p.f_hz for p in w.sel if p.status == harmonics.HARMONIC])
     notes += list(est.pair_notes)
     sel = w.sel
     next(stages, None)
